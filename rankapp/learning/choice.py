@@ -57,12 +57,19 @@ def ranking_log_prob(utilities: np.ndarray, axis: int = -1) -> np.ndarray:
     if n < 2:
         return np.zeros(u.shape[1:])
     m = np.asarray(u.max(axis=0))
-    suffix = np.asarray(np.exp(u[n - 1] - m))
-    product = np.ones_like(suffix)
+    # the terms go through one scratch array (no temporaries: the noise estimate's are
+    # hundreds of kB); the product starts as the first suffix sum (1 * x is x exactly)
+    suffix = np.asarray(u[n - 1] - m)
+    np.exp(suffix, out=suffix)
+    scratch = np.empty_like(suffix)
     out = np.array(-(n - 1) * m, dtype=float)
     for k in range(n - 2, -1, -1):
-        suffix += np.exp(u[k] - m)
-        product *= suffix
+        np.subtract(u[k], m, out=scratch)
+        suffix += np.exp(scratch, out=scratch)
+        if k == n - 2:
+            product = suffix.copy()
+        else:
+            product *= suffix
         out += u[k]
     bad = product < _TINY  # underflow: redo those entries exactly
     product[bad] = 1.0

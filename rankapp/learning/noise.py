@@ -57,7 +57,11 @@ class RationalityEstimate:
             ref = np.atleast_2d(reference)
             order = np.argsort(-(ref @ x.T), axis=1, kind="stable")  # (K, n) best first
             # the K rankings are few distinct ones: each is scored once, then each user's
-            uniq, which = np.unique(order, axis=0, return_inverse=True)
+            # (found by their base-n codes, which sort as the rows do: np.unique(axis=0)
+            # sorts a structured copy, several times slower)
+            codes = order @ (len(x) ** np.arange(order.shape[1] - 1, -1, -1))
+            _, first, which = np.unique(codes, return_index=True, return_inverse=True)
+            uniq = order[first]
             scored = self._log_predictive(x[uniq], directions)  # (S, distinct rankings)
             self._reference.append(scored[:, which.reshape(-1)].mean(axis=1))
         self._rounds += 1
