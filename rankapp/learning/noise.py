@@ -15,10 +15,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from rankapp.learning.choice import ranking_log_prob
+from rankapp.learning.workspace import workspace32
 
 #: The scales the posterior is kept on: 0.1 .. 100, log-uniform prior.
 SCALES: np.ndarray = np.logspace(-1.0, 2.0, 31)
+
+
+#: Exponents are floored here in single precision: e^-80 is still a normal float32 (exps of
+#: denormals are slow), and next to the 1 they are added to it is nothing.
+_FLOOR = np.float32(-80.0)
 
 
 class RationalityEstimate:
@@ -51,9 +56,10 @@ class RationalityEstimate:
         if directions is None:
             return
         x = np.asarray(features, float)
-        self._predictive.append(self._log_predictive(x[np.asarray(ranking, dtype=np.intp)],
-                                                     directions))
-        if reference is not None:
+        ordered = x[np.asarray(ranking, dtype=np.intp)]
+        if reference is None:
+            self._predictive.append(self._log_predictive(ordered, directions))
+        else:
             ref = np.atleast_2d(reference)
             order = np.argsort(-(ref @ x.T), axis=1, kind="stable")  # (K, n) best first
             # the K rankings are few distinct ones: each is scored once, then each user's
@@ -61,9 +67,11 @@ class RationalityEstimate:
             # sorts a structured copy, several times slower)
             codes = order @ (len(x) ** np.arange(order.shape[1] - 1, -1, -1))
             _, first, which = np.unique(codes, return_index=True, return_inverse=True)
-            uniq = order[first]
-            scored = self._log_predictive(x[uniq], directions)  # (S, distinct rankings)
-            self._reference.append(scored[:, which.reshape(-1)].mean(axis=1))
+            # the user's ranking and the distinct ones in one batch: (S, 1 + distinct)
+            scored = self._log_predictive(np.concatenate([ordered[None], x[order[first]]]),
+                                          directions)
+            self._predictive.append(scored[:, 0].copy())
+            self._reference.append(scored[:, 1 + which.reshape(-1)].mean(axis=1))
         self._rounds += 1
         if self.window > 0:  # log_posterior reads only the last window
             for kept in (self._predictive, self._reference):
@@ -71,14 +79,54 @@ class RationalityEstimate:
 
     def _log_predictive(self, ordered: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """log mean_m p(ranking | s * direction_m) for every scale s: ``ordered`` (n, d) one
-        ranked query -> (S,), or (K, n, d) K of them -> (S, K)."""
+        ranked query -> (S,), or (K, n, d) K of them -> (S, K).
+
+        Single precision, safe for any utility: with M_k the largest of
+        the utilities of items k..n-1, log p = sum_k (u_k - M_k) - log prod_k S_k, where
+        S_k = sum_{j >= k} exp(u_j - M_k) lies in [1, n - k] and follows from S_{k+1} with one
+        exp (of minus |u_k - M_{k+1}|). Since s > 0, M_k is s times the rewards' own suffix
+        maximum: the maxima, the gaps and the linear term are found once for all scales.
+        """
         x = np.asarray(ordered, float)
-        rewards = np.matmul(x, np.atleast_2d(directions).T)  # (..., n, M)
-        rewards = np.moveaxis(rewards, -2, 0)  # items first: (n, ..., M)
-        u = self.scales.reshape((1, -1) + (1,) * (rewards.ndim - 1)) * rewards[:, None]
-        ll = ranking_log_prob(u, axis=0)  # (S, ..., M)
-        top = ll.max(axis=-1, keepdims=True)
-        return np.log(np.exp(ll - top).mean(axis=-1)) + top[..., 0]
+        n = x.shape[-2]
+        rewards = x.reshape(-1, x.shape[-1]) @ np.atleast_2d(directions).T  # one product
+        rewards = np.moveaxis(rewards.reshape(*x.shape[:-1], -1), -2, 0)  # (n, ..., M)
+        shape = rewards.shape[1:]
+        top = rewards[n - 1].copy()  # the rewards' suffix maximum
+        lin = np.zeros(shape)  # sum_k (r_k - max_{j >= k} r_j), <= 0
+        gaps, new_top = [], []
+        for k in range(n - 2, -1, -1):
+            gap = rewards[k] - top
+            gaps.append(-np.abs(gap).astype(np.float32))
+            new_top.append((gap >= 0.0).astype(np.float32))  # 1: item k is the largest left
+            np.maximum(top, rewards[k], out=top)
+            lin += rewards[k] - top
+        s = self.scales.astype(np.float32).reshape((-1,) + (1,) * len(shape))
+        # reused buffers (fresh ones of this size cost more in page faults than the work)
+        full = (len(self.scales), *shape)
+        suffix, product = workspace32("noise_suffix", *full), workspace32("noise_product", *full)
+        e, blend = workspace32("noise_exp", *full), workspace32("noise_blend", *full)
+        suffix.fill(1.0)  # S_{n-1} = 1
+        product.fill(1.0)
+        for gap, is_top in zip(gaps, new_top, strict=True):
+            np.exp(np.multiply(s, gap, out=e), out=e)  # exp(-s |u_k - M_{k+1}|)
+            # S_k = 1 + S_{k+1} e where item k is the new maximum, else S_{k+1} + e: both,
+            # then a blend by the 0/1 mask (a masked copy costs 5x more here)
+            np.multiply(suffix, e, out=blend)
+            blend += 1.0
+            suffix += e
+            blend -= suffix
+            blend *= is_top
+            suffix += blend
+            product *= suffix
+        ll = np.log(product, out=product)
+        np.multiply(s, lin.astype(np.float32), out=e)
+        ll = np.subtract(e, ll, out=ll)  # (S, ..., M)
+        peak = ll.max(axis=-1, keepdims=True)
+        ll -= peak
+        np.maximum(ll, _FLOOR, out=ll)  # beside the largest term (1)
+        mean = np.exp(ll, out=ll).mean(axis=-1, dtype=np.float64)
+        return np.log(mean) + peak[..., 0]
 
     @property
     def rounds(self) -> int:

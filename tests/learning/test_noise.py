@@ -54,8 +54,9 @@ def test_an_uncertain_belief_is_not_mistaken_for_a_noisy_user() -> None:
 
 
 def test_the_posterior_from_per_ranking_predictives_equals_the_batched_formula() -> None:
-    """Each told ranking's predictive is computed once when told; the posterior over the
-    window equals computing every ranking's afresh at every ask, bit for bit."""
+    """Each told ranking's predictive is computed once when told (in single precision);
+    the posterior over the window equals computing every ranking's afresh at every ask in
+    double precision, to single precision's accuracy."""
     from rankapp.learning.choice import ranking_log_prob
 
     rng = np.random.default_rng(12)
@@ -72,7 +73,7 @@ def test_the_posterior_from_per_ranking_predictives_equals_the_batched_formula()
         top = ll.max(axis=2, keepdims=True)
         lp = (np.log(np.exp(ll - top).mean(axis=2)) + top[..., 0]).sum(axis=1)
         expected = lp - (lp.max() + np.log(np.exp(lp - lp.max()).sum()))
-        np.testing.assert_array_equal(est.log_posterior(), expected)
+        np.testing.assert_allclose(est.log_posterior(), expected, rtol=0, atol=2e-5)
 
 
 def _spread_draws(w: np.ndarray, spread: float, rng: np.random.Generator, m: int
@@ -143,3 +144,26 @@ def test_only_the_window_is_kept_and_the_estimate_equals_one_fed_the_window_alon
         last.observe(x, r, w[None, :], refs)
     assert full.rounds == 25 and len(full._predictive) == len(full._reference) == 10
     assert full.scale() == last.scale() and full.consistency() == last.consistency()
+
+
+def test_single_precision_predictive_stays_exact_for_extreme_utilities() -> None:
+    """Box corners at d = 32 under the grid's largest scale give utility gaps of hundreds:
+    the single-precision predictive matches the double-precision Plackett-Luce formula
+    (whose shift-and-fallback handles them) for likely and very unlikely rankings alike."""
+    from rankapp.learning.choice import ranking_log_prob
+
+    rng = np.random.default_rng(3)
+    est = RationalityEstimate()
+    w = rng.standard_normal(32)
+    directions = w + 0.1 * rng.standard_normal((64, 32))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    x = np.sign(rng.standard_normal((6, 4, 32)))  # six queries of box corners, ranked
+    x = np.take_along_axis(x, np.argsort(-(x @ w), axis=1)[..., None], axis=1)
+    x[3:] = x[3:, ::-1]  # the last three worst first
+    got = est._log_predictive(x, directions)  # (S, 6)
+    u = est.scales[:, None, None, None] * np.einsum("knd,md->knm", x, directions)[None]
+    ll = ranking_log_prob(u, axis=2)  # (S, 6, M)
+    top = ll.max(axis=-1, keepdims=True)
+    want = np.log(np.exp(ll - top).mean(axis=-1)) + top[..., 0]
+    assert want.min() < -200  # some rankings are very unlikely at the large scales
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-4)
