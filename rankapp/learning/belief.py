@@ -261,7 +261,8 @@ class SMCBelief(_ParticleBelief):
                     ll_prop = stored.loglik_single(prop)
                     take = np.flatnonzero((lu < ll_prop - ll32) & inside)
                     ll_take = ll_prop[take]
-                pos[take] = prop[take]
+                # (np.take into a buffer: faster than the fancy-index gather)
+                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
                 ll32[take] = ll_take
                 rate = len(take) / n
                 accepted += rate

@@ -143,8 +143,16 @@ class RationalityEstimate:
 
     def scale(self, reference: bool = False) -> float:
         """Posterior geometric mean of ``s`` (the grid's centre, 3.2, before any ranking)."""
-        p = np.exp(self.log_posterior(reference))
-        return float(np.exp(p @ np.log(self.scales)))
+        # kept until the next ranking: a cmaes-ig round reads it four times
+        stamp = (self._rounds, len(self._predictive), len(self._reference), self.window)
+        cached = self.__dict__.get("_scale_cache")
+        if cached is None or cached[0] != stamp:
+            cached = self._scale_cache = (stamp, {})
+        values: dict[bool, float] = cached[1]
+        if reference not in values:
+            p = np.exp(self.log_posterior(reference))
+            values[reference] = float(np.exp(p @ np.log(self.scales)))
+        return values[reference]
 
     def consistency(self) -> float:
         """The user's scale over the reference users' (1 before any reference): about 1 or

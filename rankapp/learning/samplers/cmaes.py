@@ -236,7 +236,11 @@ class _BoxDraws:
             z = np.concatenate([z, new.reshape(len(alive), stop - done)], axis=1)
             x = z @ self.lower32[done:stop, :stop].T
             x += self.mean32[done:stop]
-            ok = np.abs(x, out=x).max(axis=1) <= 1.0
+            np.abs(x, out=x)
+            top = x[:, 0].copy()  # the largest |coordinate|, column by column: numpy's
+            for j in range(1, stop - done):  # max over a short row is 10x slower
+                np.maximum(top, x[:, j], out=top)
+            ok = top <= 1.0
             alive, z, done = alive[ok], z[ok], stop
             if not len(alive):
                 return alive, np.empty((0, len(self.mean)))
