@@ -12,21 +12,47 @@ import numpy as np
 from rankapp.learning.samplers.cmaes import CMASampler
 
 
+def _squared_distances(tiled: np.ndarray, c: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """|x_i - c_j|^2, (n, k), from ``tiled`` = x repeated k times along its rows (n, k * d)
+    through ``out`` (n, k * d): one flat subtraction instead of a broadcast over (n, k, d)."""
+    np.subtract(tiled, c.reshape(-1), out=out)
+    np.multiply(out, out, out=out)
+    return out.reshape(len(out), len(c), -1).sum(-1)
+
+
+def _cluster_means(x: np.ndarray, label: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Mean of the rows of each label (the old centre where a cluster is empty), exactly as
+    ``x[label == j].mean(axis=0)``: the rows grouped by one stable sort, each group summed
+    by the same reduction, without mean()'s overhead."""
+    grouped = x[np.argsort(label, kind="stable")]
+    counts = np.bincount(label, minlength=len(c))
+    new = c.copy()
+    start = 0
+    for j, count in enumerate(counts.tolist()):
+        if count:
+            new[j] = np.add.reduce(grouped[start:start + count], axis=0) / count
+            start += count
+    return new
+
+
 def kmeans(x: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20) -> np.ndarray:
     """k-means centroids (k, d) of ``x`` (n, d): k-means++ seeding, Lloyd iterations."""
     x = np.asarray(x, float)
+    tiled, out = np.tile(x, (1, k)), np.empty((len(x), k * x.shape[1]))
     centres = [x[int(rng.integers(len(x)))]]
-    for _ in range(1, k):
-        d2 = np.min(((x[:, None, :] - np.array(centres)[None]) ** 2).sum(-1), axis=1)
+    for j in range(1, k):
+        d = j * x.shape[1]
+        d2 = np.min(_squared_distances(tiled[:, :d], np.array(centres), out[:, :d]), axis=1)
         total = d2.sum()
         idx = int(rng.choice(len(x), p=d2 / total)) if total > 0 else int(rng.integers(len(x)))
         centres.append(x[idx])
     c = np.array(centres)
     for _ in range(iterations):
-        label = np.argmin(((x[:, None, :] - c[None]) ** 2).sum(-1), axis=1)
-        new = np.array([x[label == j].mean(axis=0) if np.any(label == j) else c[j]
-                        for j in range(k)])
-        if np.allclose(new, c):
+        # nearest centre by |c|^2 - 2 x.c (|x|^2 is the same for every centre): one product
+        # instead of n k d differences
+        label = np.argmin(np.einsum("ij,ij->i", c, c) - 2.0 * (x @ c.T), axis=1)
+        new = _cluster_means(x, label, c)
+        if np.all(np.abs(new - c) <= 1e-8 + 1e-5 * np.abs(c)):  # np.allclose, minus its overhead
             break
         c = new
     return c
