@@ -1,7 +1,7 @@
 """ask() + tell() latency of every sampler at every dimension (median and p95, in ms).
 
     python benchmarks/bench_learning.py [--users 3] [--rounds 30] [--dims 8 16 32]
-        [--samplers ...] [--preset paper] [--candidates N] [--split]
+        [--samplers ...] [--preset paper] [--candidates N] [--split] [--repeat R]
 
 One BLAS thread (set before numpy loads). Each user is an argmax user with w* uniform in
 the unit ball; the time of round t is the wall time of ask() plus tell(), and the CPU time
@@ -27,10 +27,19 @@ from rankapp.simulation.users import sample_w_star  # noqa: E402
 
 
 def latencies(sampler: str, dim: int, users: int, rounds: int, preset: str | None,
-              n_candidates: int | None) -> dict[str, np.ndarray]:
+              n_candidates: int | None, repeat: int = 1) -> dict[str, np.ndarray]:
     """Times (s) of ``users`` x ``rounds`` rounds: ``wall`` and ``cpu`` of ask() + tell(),
     and the CPU time of ``ask`` and of ``tell`` apart (a sampler's own cost beside the
-    shared belief update)."""
+    shared belief update). ``repeat`` > 1 runs it all that many times (the same queries:
+    the learners are seeded) and keeps each round's least time, which takes out what other
+    jobs on a shared machine add."""
+    runs = [_latencies_once(sampler, dim, users, rounds, preset, n_candidates)
+            for _ in range(repeat)]
+    return {k: np.min([run[k] for run in runs], axis=0) for k in runs[0]}
+
+
+def _latencies_once(sampler: str, dim: int, users: int, rounds: int, preset: str | None,
+                    n_candidates: int | None) -> dict[str, np.ndarray]:
     times: dict[str, list[float]] = {"wall": [], "cpu": [], "ask": [], "tell": []}
     for user in range(users):
         rng = np.random.default_rng(1000 + user)
@@ -62,9 +71,13 @@ def main() -> None:
                     help="discrete mode with this many random candidate rows")
     ap.add_argument("--split", action="store_true",
                     help="also the CPU time of ask() and of tell() apart")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run everything this many times and keep each round's least time "
+                         "(for a machine other jobs share)")
     args = ap.parse_args()
     mode = "continuous" if args.candidates is None else f"discrete, N={args.candidates}"
-    print(f"ask()+tell() latency, ms ({args.users} users x {args.rounds} rounds, {mode}, "
+    best = f", least of {args.repeat} runs" if args.repeat > 1 else ""
+    print(f"ask()+tell() latency, ms ({args.users} users x {args.rounds} rounds{best}, {mode}, "
           f"preset={args.preset or 'default'}, 1 BLAS thread, load average "
           f"{os.getloadavg()[0]:.1f})")
     print(f"{'':<26}{'wall':>20}{'CPU (this process)':>24}"
@@ -74,7 +87,8 @@ def main() -> None:
     for sampler in args.samplers:
         for dim in args.dims:
             ms = {k: 1e3 * v for k, v in latencies(sampler, dim, args.users, args.rounds,
-                                                   args.preset, args.candidates).items()}
+                                                   args.preset, args.candidates,
+                                                   args.repeat).items()}
             t = ms["wall"]
             row = f"{sampler:<22}{dim:>4}{np.median(t):>9.2f}{np.percentile(t, 95):>9.2f}" \
                 f"{t.max():>9.2f}"
