@@ -146,7 +146,9 @@ def select_greedy(pool: np.ndarray, k: int, samples: np.ndarray, beta: float) ->
     while len(chosen) < k:
         free[chosen] = False
         rest = np.flatnonzero(free)
-        subsets = np.concatenate([np.tile(chosen, (len(rest), 1)), rest[:, None]], axis=1)
+        subsets = np.empty((len(rest), len(chosen) + 1), dtype=np.intp)  # (np.tile is slow)
+        subsets[:, :-1] = chosen
+        subsets[:, -1] = rest
         gathered = workspace("ig_utilities", subsets.shape[1], len(rest), u.shape[1],
                              dtype=np.float32)
         ig = _ig_from_utilities(np.take(u32, subsets.T, axis=0, out=gathered, mode="clip"),
