@@ -112,35 +112,24 @@ class _ParticleBelief:
         stacked = np.stack(self._ordered)  # (T, n, d)
         return np.ascontiguousarray(stacked.transpose(1, 0, 2)).reshape(-1, self.dim)
 
-    def update(self, features: np.ndarray, ranking: np.ndarray, settle: bool = True) -> None:
-        """Bayes update with one ranking (row indices of ``features``, best first).
-        ``settle=False`` leaves any resampling to :meth:`settle` (the learner calls it after
-        the sampler has seen the ranking, which may change beta: one resampling for both)."""
+    def update(self, features: np.ndarray, ranking: np.ndarray) -> None:
+        """Bayes update with one ranking (row indices of ``features``, best first)."""
         self._reweight(features, ranking)
-
-    def settle(self) -> None:
-        """Resample and move the particles if the updates since the last call need it."""
 
     def set_beta(self, beta: float) -> None:
         """Read every stored ranking at rationality ``beta`` from now on: the particles are
-        reweighted by the change in their likelihood (one replay of the history), and (SMC)
-        resampled if that leaves too few effective particles, now or at a pending
-        :meth:`settle`."""
+        reweighted by the change in their likelihood (one replay of the history)."""
         beta = float(beta)
         if beta == self.beta or not self._ordered:
             self.beta = beta
             return
         history, t = self._history(), len(self._ordered)
-        old = self._kept_loglik(history, t)
+        old = self._stored_rankings(history, t).loglik(self.particles)
         self.beta = beta
         new = self._stored_rankings(history, t).loglik(self.particles)
         self.log_weights = self.log_weights + (new - old)
         self.log_weights -= self.log_weights.max()
         self._replayed(new)
-
-    def _kept_loglik(self, history: np.ndarray, t: int) -> np.ndarray:
-        """Each particle's log-likelihood of the stored rankings at the current beta."""
-        return self._stored_rankings(history, t).loglik(self.particles)
 
     def _replayed(self, ll: np.ndarray) -> None:
         """Hook: the particles' log-likelihood of every stored ranking was recomputed."""
@@ -195,22 +184,13 @@ class SMCBelief(_ParticleBelief):
         #: each particle's log-likelihood of every stored ranking (kept, not recomputed)
         self._ll = np.zeros(n_particles)
 
-    def _kept_loglik(self, history: np.ndarray, t: int) -> np.ndarray:
-        return self._ll  # kept from round to round (single precision's accuracy): no replay
-
     def _replayed(self, ll: np.ndarray) -> None:
         self._ll = ll
-        if not getattr(self, "_unsettled", False):  # else the pending settle() resamples
-            self.settle()
+        if self.ess < self.resample_below * self.n_particles:
+            self._resample_move()
 
-    def update(self, features: np.ndarray, ranking: np.ndarray, settle: bool = True) -> None:
+    def update(self, features: np.ndarray, ranking: np.ndarray) -> None:
         self._ll = self._ll + self._reweight(features, ranking)
-        self._unsettled = True
-        if settle:
-            self.settle()
-
-    def settle(self) -> None:
-        self._unsettled = False
         if self.ess < self.resample_below * self.n_particles:
             self._resample_move()
 

@@ -133,11 +133,8 @@ class PreferenceLearner:
             raise ValueError("tell() needs a pending query: call ask() first")
         order = self._check_ranking(ranking)
         query = self._pending
-        # the sampler may change the belief's beta (cmaes-ig's tempering): one resampling
-        # after both, rather than one after each
-        self.belief.update(query.features, order, settle=False)
+        self.belief.update(query.features, order)
         self.sampler.observe(query.features, order)
-        self.belief.settle()
         self.history.append((query, tuple(int(i) for i in order)))
         self.rounds += 1
         self._pending = None

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from rankapp.learning.belief import ImportanceBelief, SMCBelief, uniform_ball
 
@@ -150,26 +149,3 @@ def test_set_beta_reweights_to_the_posterior_at_the_new_rationality() -> None:
     switched.update(x, np.arange(4))
     direct.update(x, np.arange(4))
     np.testing.assert_allclose(switched.mean(), direct.mean(), atol=0.05)
-
-
-def test_an_unsettled_update_leaves_one_resampling_to_settle_even_across_a_beta_change(
-        ) -> None:
-    """The learner updates the belief, lets the sampler change beta, then settles: the
-    particles are resampled once, after both, and not after each."""
-    from rankapp.learning.belief import SMCBelief
-
-    rng = np.random.default_rng(5)
-    w_star = np.array([0.6, -0.5, 0.3, 0.1])
-    b = SMCBelief(4, 500, beta=10.0, rng=np.random.default_rng(0), move_budget=320)
-    for _ in range(6):
-        x = rng.uniform(-1, 1, (4, 4))
-        b.update(x, np.argsort(-(x @ w_star)))
-    x = rng.uniform(-1, 1, (4, 4))
-    before = b.resamples
-    b.update(x, np.argsort(-(x @ w_star)), settle=False)
-    b.set_beta(100.0)  # sharpens every ranking's likelihood: the weights collapse
-    assert b.resamples == before and b.ess < 0.5 * b.n_particles
-    b.settle()
-    assert b.resamples == before + 1 and b.ess == pytest.approx(b.n_particles)
-    b.set_beta(10.0)  # settled: a beta change resamples at once when it must
-    assert b.resamples == before + 2
