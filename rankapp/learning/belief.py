@@ -124,12 +124,20 @@ class _ParticleBelief:
             self.beta = beta
             return
         history, t = self._history(), len(self._ordered)
-        old = self._stored_rankings(history, t).loglik(self.particles)
+        old = self._kept_loglik(history, t)
         self.beta = beta
-        new = self._stored_rankings(history, t).loglik(self.particles)
+        new = self._replay(history, t)
         self.log_weights = self.log_weights + (new - old)
         self.log_weights -= self.log_weights.max()
         self._replayed(new)
+
+    def _kept_loglik(self, history: np.ndarray, t: int) -> np.ndarray:
+        """Each particle's log-likelihood of the stored rankings at the current beta."""
+        return self._replay(history, t)
+
+    def _replay(self, history: np.ndarray, t: int) -> np.ndarray:
+        """Each particle's log-likelihood of the stored rankings, computed afresh."""
+        return self._stored_rankings(history, t).loglik(self.particles)
 
     def _replayed(self, ll: np.ndarray) -> None:
         """Hook: the particles' log-likelihood of every stored ranking was recomputed."""
@@ -183,6 +191,16 @@ class SMCBelief(_ParticleBelief):
         self.resamples = 0
         #: each particle's log-likelihood of every stored ranking (kept, not recomputed)
         self._ll = np.zeros(n_particles)
+
+    def _kept_loglik(self, history: np.ndarray, t: int) -> np.ndarray:
+        return self._ll  # kept from round to round: no replay
+
+    def _replay(self, history: np.ndarray, t: int) -> np.ndarray:
+        stored = self._stored_rankings(history, t)
+        if not stored.single:
+            return stored.loglik(self.particles)
+        # in single precision, as the moves score the particles
+        return stored.loglik_single(self.particles.astype(np.float32)).astype(float)
 
     def _replayed(self, ll: np.ndarray) -> None:
         self._ll = ll
