@@ -228,8 +228,10 @@ class SMCBelief(_ParticleBelief):
         centred = w - w.mean(axis=0)
         cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(d)
         root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(d))).astype(np.float32)
-        steps = standard_normal32(self.rng, n * d).reshape(n, d) @ root_t
-        steps = np.concatenate([steps, -steps])  # a symmetric set of proposal steps
+        # a symmetric set of proposal steps, in a reused buffer (256 kB: page faults)
+        steps = workspace32("steps", 2 * n, d)
+        np.matmul(standard_normal32(self.rng, n * d).reshape(n, d), root_t, out=steps[:n])
+        np.negative(steps[:n], out=steps[n:])
         if stored.single:
             accepted = self._move_single(w, ll, stored, steps, moves)
         else:
