@@ -47,10 +47,14 @@ def kmeans(x: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20
         idx = int(rng.choice(len(x), p=d2 / total)) if total > 0 else int(rng.integers(len(x)))
         centres.append(x[idx])
     c = np.array(centres)
+    previous = None
     for _ in range(iterations):
         # nearest centre by |c|^2 - 2 x.c (|x|^2 is the same for every centre): one product
         # instead of n k d differences
         label = np.argmin(np.einsum("ij,ij->i", c, c) - 2.0 * (x @ c.T), axis=1)
+        if previous is not None and np.array_equal(label, previous):
+            break  # c is already these clusters' means: the next ones would equal it
+        previous = label
         new = _cluster_means(x, label, c)
         if np.all(np.abs(new - c) <= 1e-8 + 1e-5 * np.abs(c)):  # np.allclose, minus its overhead
             break
