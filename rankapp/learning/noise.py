@@ -154,6 +154,17 @@ class RationalityEstimate:
             values[reference] = float(np.exp(p @ np.log(self.scales)))
         return values[reference]
 
+    def inconsistency_probability(self) -> float:
+        """P(s < s_ref): the posterior probability that the user ranks less consistently than
+        the reference users (the two posteriors taken as independent; ties count half).
+        0.5 before any reference; near 0.5 whenever the rankings say little either way."""
+        if not self._reference:
+            return 0.5
+        user = np.exp(self.log_posterior())
+        ref = np.exp(self.log_posterior(reference=True))
+        above = 1.0 - np.cumsum(ref)  # P(s_ref > scales[i])
+        return float(user @ above + 0.5 * (user @ ref))
+
     def consistency(self) -> float:
         """The user's scale over the reference users' (1 before any reference): about 1 or
         more for a user as consistent as the belief assumes, however uncertain the belief

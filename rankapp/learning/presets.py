@@ -16,7 +16,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "belief": ("smc", "importance"), "likelihood": LIKELIHOODS, "ig_search": SEARCHES,
     "infogain_search": SEARCHES, "box": ("clip", "resample"),
     "reveal_form": ("plain", "log"), "cma_rates": CMA_RATES,
-    "infogain_objective": ("mutual", "plugin"),
+    "infogain_objective": ("mutual", "plugin"), "spread_tell": ("shown", "shrunk"),
 }
 
 
@@ -51,9 +51,14 @@ class LearnerConfig:
         one ``noise_reference`` consistent users drawn from the belief would give
         (``rankapp.learning.noise``; ``noise_samples`` belief draws score each ranking).
         None: no noise adaptation (neither widening nor tempering).
-    temper_consistency, belief_temper: while c < temper_consistency the belief reads the
-        rankings at rationality clip(belief_temper * s, 1, beta), s the estimated scale
-        (0: never).
+    spread_tell: what CMA-ES is told of a widened query: "shrunk" (each shown point pulled
+        back toward its mean by the noise factor: the point its own distribution would have
+        drawn, ranked the same under any linear reward) or "shown" (the points as shown,
+        which inflates its step size after every widened query).
+    temper_consistency, belief_temper, temper_evidence: while c < temper_consistency and
+        the posterior probability that the user is less consistent than the reference users
+        exceeds temper_evidence (None: no such check), the belief reads the rankings at
+        rationality clip(belief_temper * s, 1, beta), s the estimated scale (0: never).
     reveal_weight: lambda of ``informative-revealing``, IG (bits) + lambda * b(Q) (Habibian et
         al. eq. 15; 0 is informative only, inf is ``revealing``).
     reveal_form: "plain" (lambda * b(Q), eq. 15 as written) or "log" (lambda * log b(Q), not
@@ -85,12 +90,14 @@ class LearnerConfig:
     spread_consistency: float | None = 1.0
     spread_power: float = 2.0
     spread_max: float = 5.0
+    spread_tell: str = "shrunk"
     noise_window: int = 10
     noise_scales: int = 11
     noise_samples: int = 256
     noise_reference: int = 16
     temper_consistency: float = 0.35
     belief_temper: float = 1.5
+    temper_evidence: float | None = 0.7
     reveal_weight: float = 1.0
     reveal_form: str = "plain"
     reveal_memory: int = 3

@@ -167,3 +167,26 @@ def test_single_precision_predictive_stays_exact_for_extreme_utilities() -> None
     want = np.log(np.exp(ll - top).mean(axis=-1)) + top[..., 0]
     assert want.min() < -200  # some rankings are very unlikely at the large scales
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-4)
+
+
+def test_inconsistency_probability_is_high_only_for_a_noisy_user() -> None:
+    """P(s < s_ref) stays well below 1 for users as consistent as the reference users
+    (the truth one more belief draw), near 1 for rationality-1 users; 0.5 before any
+    reference."""
+    assert RationalityEstimate().inconsistency_probability() == 0.5
+    d = 8
+    centre = np.ones(d) / np.sqrt(d)
+    consistent, noisy = [], []
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        w = _spread_draws(centre, 0.2, rng, 1)[0]
+        ok, bad = RationalityEstimate(window=20), RationalityEstimate(window=20)
+        for _ in range(20):
+            x = rng.uniform(-1, 1, (4, d))
+            draws = _spread_draws(centre, 0.2, rng, 256 + 16)
+            ok.observe(x, np.argsort(-(x @ w)), draws[16:], draws[:16])
+            bad.observe(x, _pl_ranking(x @ w, rng), draws[16:], draws[:16])
+        consistent.append(ok.inconsistency_probability())
+        noisy.append(bad.inconsistency_probability())
+    assert max(consistent) < 0.8 and np.mean(consistent) < 0.5
+    assert min(noisy) > 0.99

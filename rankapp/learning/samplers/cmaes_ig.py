@@ -9,7 +9,8 @@ and query quality collapses; so by default IG chooses only among the ``ig_pool``
 candidates the posterior mean rates highest (``LearnerConfig.ig_pool``; None = literal).
 
 A user who ranks less consistently than the belief assumes (``rankapp.learning.noise``)
-gets a pool drawn wider, so the shown items stay far enough apart to be told apart, and,
+gets a pool drawn wider, so the shown items stay far enough apart to be told apart (CMA-ES
+is told those items pulled back to its own scale, so its step size is not inflated), and,
 once clearly inconsistent, a belief that reads their rankings at their estimated
 rationality instead of the assumed one.
 """
@@ -39,6 +40,14 @@ class CMAESIGSampler(CMASampler):
         return self.ctx.config.spread_consistency is not None
 
     def observe(self, features: np.ndarray, ranking: np.ndarray) -> None:
+        cfg = self.ctx.config
+        widened = self.spread / cfg.pool_spread
+        if cfg.spread_tell == "shrunk" and widened > 1.0:
+            # CMA-ES is told the points its own distribution would have drawn: each shown
+            # point pulled back toward the mean by the noise factor (same ranking under any
+            # linear reward), so the widening never inflates its step size
+            mean = self.cma.mean
+            features = mean + (np.asarray(features, float) - mean) / widened
         super().observe(features, ranking)
         if self._draws is None:
             return
@@ -56,9 +65,18 @@ class CMAESIGSampler(CMASampler):
         k = (cfg.spread_consistency / self.noise.consistency()) ** cfg.spread_power
         return cfg.pool_spread * float(np.clip(k, 1.0, cfg.spread_max))
 
+    def _clearly_inconsistent(self) -> bool:
+        """c below ``temper_consistency`` and, with ``temper_evidence`` set, the posterior
+        probability that the user is less consistent than the reference users above it."""
+        cfg = self.ctx.config
+        if self.noise.consistency() >= cfg.temper_consistency:
+            return False
+        p = cfg.temper_evidence
+        return p is None or self.noise.inconsistency_probability() > p
+
     def _temper(self) -> None:
         """While the user reads as clearly less consistent than the belief's draws
-        (consistency below ``temper_consistency``), the belief reads every ranking at
+        (:meth:`_clearly_inconsistent`), the belief reads every ranking at
         rationality clip(belief_temper * s, 1, beta), s the user's estimated scale; back
         at ``beta`` when they read as consistent again. Changes under 20 % are ignored
         (each change replays the history once)."""
@@ -66,7 +84,7 @@ class CMAESIGSampler(CMASampler):
         if not cfg.belief_temper:
             return
         b = ctx.beta
-        if self.noise.consistency() < cfg.temper_consistency:
+        if self._clearly_inconsistent():
             b = float(np.clip(cfg.belief_temper * self.noise.scale(), 1.0, ctx.beta))
         if abs(np.log(b / ctx.belief.beta)) > 0.2:
             ctx.belief.set_beta(b)

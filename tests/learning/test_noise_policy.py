@@ -1,0 +1,74 @@
+"""cmaes-ig's noise policy: who gets a widened pool or a tempered belief, and what CMA-ES
+is told of a widened query."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from rankapp.learning import PreferenceLearner
+
+
+@pytest.mark.parametrize("tell", ["shrunk", "shown"])
+def test_cma_es_is_told_a_widened_query_pulled_back_to_its_own_scale(tell: str) -> None:
+    """spread_consistency 100 reads every user as inconsistent: the pool is 5x wider. With
+    "shrunk" CMA-ES ends as if told mean + (x - mean) / 5 for every shown x, with "shown"
+    as if told x itself."""
+    learner = PreferenceLearner(dim=6, seed=1, options={"spread_consistency": 100.0,
+                                                         "spread_tell": tell})
+    rng = np.random.default_rng(0)
+    w = rng.standard_normal(6)
+    for _ in range(3):
+        x = np.asarray(learner.ask().features, float)
+        assert learner.sampler.spread == pytest.approx(5.0)
+        order = np.argsort(-(x @ w))
+        twin = copy.deepcopy(learner)
+        learner.tell([int(i) for i in order])
+        mean = twin.sampler.cma.mean
+        shrunk = mean + (x - mean) / 5.0
+        twin.sampler.cma.tell(shrunk if tell == "shrunk" else x, order)
+        np.testing.assert_allclose(learner.sampler.cma.mean, twin.sampler.cma.mean)
+        assert learner.sampler.cma.sigma == pytest.approx(twin.sampler.cma.sigma)
+        if tell == "shrunk":  # pulled back points never take a larger step than shown ones
+            assert not np.allclose(shrunk, x)
+
+
+def _session(user: str, dim: int = 8, rounds: int = 30, options: dict[str, float | None] | None = None
+             ) -> tuple[list[float], list[float]]:
+    """Spread of every query and the belief's rationality after every ranking."""
+    rng = np.random.default_rng(7)
+    w = rng.standard_normal(dim)
+    learner = PreferenceLearner(dim=dim, seed=3, options=options)
+    spreads, betas = [], []
+    for _ in range(rounds):
+        x = np.asarray(learner.ask().features, float)
+        spreads.append(learner.sampler.spread)
+        order = np.argsort(-(x @ w)) if user == "consistent" else rng.permutation(len(x))
+        learner.tell([int(i) for i in order])
+        betas.append(learner.belief.beta)
+    return spreads, betas
+
+
+def test_a_consistent_user_is_never_tempered_and_keeps_a_narrow_pool() -> None:
+    spreads, betas = _session("consistent")
+    assert betas == [10.0] * len(betas)
+    assert np.mean(spreads[-10:]) < 1.2
+
+
+def test_tempering_waits_for_evidence_that_the_user_is_less_consistent() -> None:
+    """With temper_consistency 10 every c reads low: the belief is still never tempered
+    for a consistent user, because P(s < s_ref) stays below temper_evidence; without that
+    check it is tempered from the first ranking."""
+    _, gated = _session("consistent", rounds=12, options={"temper_consistency": 10.0})
+    _, ungated = _session("consistent", rounds=12, options={"temper_consistency": 10.0,
+                                                            "temper_evidence": None})
+    assert gated == [10.0] * len(gated)
+    assert ungated[0] < 10.0
+
+
+def test_a_coin_flipping_user_gets_a_wide_pool_and_a_tempered_belief() -> None:
+    spreads, betas = _session("random")
+    assert min(spreads[-10:]) > 3.0
+    assert max(betas[-10:]) < 5.0
