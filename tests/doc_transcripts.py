@@ -75,8 +75,8 @@ def parse_block(body: str) -> list[Command] | None:
             raw = m["input"]
             commands.append(Command(
                 line, shlex.split(m["cmd"])[1:],
-                None if raw is None else raw.split("\\n")[:-1] if raw.endswith("\\n")
-                else raw.split("\\n"), m["grep"], m["comment"] or ""))
+                None if raw is None else raw.removesuffix("\\n").split("\\n"), m["grep"],
+                m["comment"] or ""))
         elif commands:
             commands[-1].output.append(line)
         elif line.strip():
@@ -101,11 +101,10 @@ def run(commands: list[Command], folder: Path, timeout: float = 120.0) -> list[l
     env.pop("RANKAPP_CACHE_KEY", None)
     outputs = []
     for c in commands:
-        stdin = None if c.input is None else "".join(s + "\n" for s in c.input)
-        done = subprocess.run([sys.executable, "-m", "rankapp", *c.args], input=stdin,
-                              capture_output=True, text=True, cwd=folder, env=env,
-                              timeout=timeout, stdin=None if stdin is not None
-                              else subprocess.DEVNULL)
+        feed = ({"stdin": subprocess.DEVNULL} if c.input is None
+                else {"input": "".join(line + "\n" for line in c.input)})
+        done = subprocess.run([sys.executable, "-m", "rankapp", *c.args], capture_output=True,
+                              text=True, cwd=folder, env=env, timeout=timeout, **feed)
         lines = done.stdout.splitlines()
         outputs.append([s for s in lines if c.grep is None or c.grep in s])
     return outputs
