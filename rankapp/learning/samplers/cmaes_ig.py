@@ -52,6 +52,9 @@ class CMAESIGSampler(CMASampler):
         if self._draws is None:
             return
         k = self.ctx.config.noise_reference
+        # the estimate reads the points CMA-ES is told (pulled back when widened), not the
+        # shown ones: measured at 100 users, scoring the shown ones loses pl:3 alignment
+        # (.839 / .749 / .594 instead of .844 / .761 / .607, docs/learning.md)
         self.noise.observe(features, ranking, self._draws[k:], self._draws[:k] if k else None)
         self._temper()
 
