@@ -256,11 +256,14 @@ class SMCBelief(_ParticleBelief):
         ``steps`` is the symmetric set. Returns the sum of the moves' acceptance rates."""
         n, d = w.shape
         picks = self.rng.integers(0, len(steps), (moves, n))
-        log_u = np.log(self.rng.random((moves, n), dtype=np.float32) + np.float32(1e-30))
+        log_u = self.rng.random((moves, n), dtype=np.float32)
+        log_u += np.float32(1e-30)
+        np.log(log_u, out=log_u)
         pos, ll32 = w.astype(np.float32), ll.astype(np.float32)
         unit = steps
         step = unit * np.float32(self.scale)
         prop, inner = workspace32("prop", n, d), workspace32("inner", n, d)
+        diff, accept = np.empty(n, dtype=np.float32), np.empty(n, dtype=bool)
         # with few stored rankings scoring every proposal is cheaper than picking out those
         # inside the ball first
         pick_inside = stored.t * (stored.n - 1) >= 24
@@ -279,7 +282,10 @@ class SMCBelief(_ParticleBelief):
                     take = scored[take]
                 else:
                     ll_prop = stored.loglik_single(prop)
-                    take = np.flatnonzero((lu < ll_prop - ll32) & inside)
+                    np.subtract(ll_prop, ll32, out=diff)
+                    np.less(lu, diff, out=accept)
+                    accept &= inside
+                    take = np.flatnonzero(accept)
                     ll_take = ll_prop[take]
                 # (np.take into a buffer: faster than the fancy-index gather)
                 pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])

@@ -13,12 +13,15 @@ def standard_normal32(rng: np.random.Generator, size: int) -> np.ndarray:
     (see :mod:`rankapp.learning.workspace`): use it before the next call."""
     half = (size + 1) // 2
     u = rng.random((2, half), dtype=np.float32)
-    radius = np.log1p(-u[0])  # 1 - u is in (0, 1]: finite
+    radius, angle = u[0], u[1]  # in place: no temporaries
+    np.negative(radius, out=radius)
+    np.log1p(radius, out=radius)  # 1 - u is in (0, 1]: finite
     radius *= -2.0
     np.sqrt(radius, out=radius)
-    angle = u[1]
     angle *= np.float32(2.0 * np.pi)
     z = workspace("normals", 2 * half, dtype=np.float32)
-    np.multiply(radius, np.cos(angle), out=z[:half])
-    np.multiply(radius, np.sin(angle, out=angle), out=z[half:])
+    np.cos(angle, out=z[:half])
+    z[:half] *= radius
+    np.sin(angle, out=z[half:])
+    z[half:] *= radius
     return z[:size]

@@ -223,25 +223,30 @@ class _BoxDraws:
         except np.linalg.LinAlgError:  # not positive definite in floating point: one stage
             self.order, self.lower, self.stages = np.arange(d), root, [d]
         self.mean = mean[self.order]
-        self.lower32 = self.lower.astype(np.float32)
-        self.mean32 = self.mean.astype(np.float32)
+        lower32, mean32 = self.lower.astype(np.float32), self.mean.astype(np.float32)
+        starts = [0, *self.stages[:-1]]  # each stage's new coordinates: root rows, mean
+        self._blocks = [(lower32[done:stop, :stop].T, mean32[done:stop])
+                        for done, stop in zip(starts, self.stages, strict=True)]
 
     def inside(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Of ``k`` draws, the indices of those inside the box and those draws (float)."""
         alive = np.arange(k)
         z = np.empty((k, 0), dtype=np.float32)
-        done = 0
-        for stop in self.stages:
-            new = standard_normal32(self.rng, len(alive) * (stop - done))
-            z = np.concatenate([z, new.reshape(len(alive), stop - done)], axis=1)
-            x = z @ self.lower32[done:stop, :stop].T
-            x += self.mean32[done:stop]
+        for lower_t, mean in self._blocks:
+            width = len(mean)
+            new = standard_normal32(self.rng, len(alive) * width)
+            z = np.concatenate([z, new.reshape(len(alive), width)], axis=1)
+            x = z @ lower_t
+            x += mean
             np.abs(x, out=x)
-            top = x[:, 0].copy()  # the largest |coordinate|, column by column: numpy's
-            for j in range(1, stop - done):  # max over a short row is 10x slower
-                np.maximum(top, x[:, j], out=top)
+            if len(x) < 32:  # the largest |coordinate|: numpy's max over short rows is
+                top = x.max(axis=1)  # fast for a few rows only, 10x slower for many
+            else:
+                top = x[:, 0].copy()
+                for j in range(1, width):
+                    np.maximum(top, x[:, j], out=top)
             ok = top <= 1.0
-            alive, z, done = alive[ok], z[ok], stop
+            alive, z = alive[ok], z[ok]
             if not len(alive):
                 return alive, np.empty((0, len(self.mean)))
         rows = np.empty((len(alive), len(self.mean)))
