@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rankapp.learning.belief import _StoredRankings, uniform_ball
 from rankapp.learning.nearest import first_distinct
 from rankapp.learning.normals import standard_normal32
 from rankapp.learning.samplers.cmaes import CMAState
+from rankapp.learning.samplers.cmaes_kmeans import kmeans
 
 
 def test_first_distinct_equals_numpy_unique_with_many_repeats() -> None:
@@ -55,3 +58,47 @@ def test_redraws_keep_the_law_of_redrawing_each_sample_in_turn() -> None:
     clipped = np.mean(np.any(np.abs(x) == 1.0, axis=2))  # kept outside, then clipped
     expected = (1 - rate) * (1 - rate) ** 2  # outside at first, and all 2 tries outside
     assert clipped == pytest.approx(expected, rel=0.15)
+
+
+def _kmeans_reference(x: np.ndarray, k: int, rng: np.random.Generator,
+                      iterations: int = 20) -> np.ndarray:
+    """k-means++ with every centre's distances recomputed at each pick, and Lloyd's steps by
+    ``mean(axis=0)`` (the labels by the same |c|^2 - 2 x.c as the fast path)."""
+    centres = [x[int(rng.integers(len(x)))]]
+    for _ in range(1, k):
+        d2 = np.min(((x[:, None, :] - np.array(centres)[None]) ** 2).sum(-1), axis=1)
+        total = d2.sum()
+        idx = int(rng.choice(len(x), p=d2 / total)) if total > 0 else int(rng.integers(len(x)))
+        centres.append(x[idx])
+    c = np.array(centres)
+    previous = None
+    for _ in range(iterations):
+        label = np.argmin(np.einsum("ij,ij->i", c, c) - 2.0 * (x @ c.T), axis=1)
+        if previous is not None and np.array_equal(label, previous):
+            break
+        previous = label
+        new = np.array([x[label == j].mean(axis=0) if np.any(label == j) else c[j]
+                        for j in range(k)])
+        if np.allclose(new, c):
+            break
+        c = new
+    return c
+
+
+@settings(max_examples=200, deadline=None)
+@given(n=st.integers(5, 60), d=st.integers(1, 8), k=st.integers(2, 5),
+       repeats=st.integers(0, 3), seed=st.integers(0, 2**32 - 1))
+def test_kmeans_equals_its_plain_reference(n: int, d: int, k: int, repeats: int,
+                                           seed: int) -> None:
+    """The fast k-means (seeding distances kept and updated by the newest centre only) gives
+    the reference's centres bit for bit and leaves the generator where it does, also with
+    repeated rows and corners (ties, zero distances)."""
+    rng = np.random.default_rng(seed)
+    x = np.clip(1.5 * rng.standard_normal((n, d)), -1, 1)
+    if repeats:
+        x[rng.integers(0, n, n // 2)] = x[rng.integers(0, n)]  # many copies of one row
+    if repeats > 1:
+        x = np.round(x)  # corners
+    fast_rng, ref_rng = np.random.default_rng(seed + 1), np.random.default_rng(seed + 1)
+    assert np.array_equal(kmeans(x, k, fast_rng), _kmeans_reference(x, k, ref_rng))
+    assert fast_rng.bit_generator.state == ref_rng.bit_generator.state

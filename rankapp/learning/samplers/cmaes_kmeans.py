@@ -12,12 +12,11 @@ import numpy as np
 from rankapp.learning.samplers.cmaes import CMASampler
 
 
-def _squared_distances(tiled: np.ndarray, c: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """|x_i - c_j|^2, (n, k), from ``tiled`` = x repeated k times along its rows (n, k * d)
-    through ``out`` (n, k * d): one flat subtraction instead of a broadcast over (n, k, d)."""
-    np.subtract(tiled, c.reshape(-1), out=out)
+def _squared_distances_to(x: np.ndarray, centre: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """|x_i - centre|^2 for each row of ``x`` (n, d), through ``out`` (n, d)."""
+    np.subtract(x, centre, out=out)
     np.multiply(out, out, out=out)
-    return out.reshape(len(out), len(c), -1).sum(-1)
+    return out.sum(axis=1)
 
 
 def _cluster_means(x: np.ndarray, label: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -38,11 +37,12 @@ def _cluster_means(x: np.ndarray, label: np.ndarray, c: np.ndarray) -> np.ndarra
 def kmeans(x: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20) -> np.ndarray:
     """k-means centroids (k, d) of ``x`` (n, d): k-means++ seeding, Lloyd iterations."""
     x = np.asarray(x, float)
-    tiled, out = np.tile(x, (1, k)), np.empty((len(x), k * x.shape[1]))
+    out = np.empty_like(x)
     centres = [x[int(rng.integers(len(x)))]]
+    d2 = _squared_distances_to(x, centres[0], out)  # to the nearest centre so far
     for j in range(1, k):
-        d = j * x.shape[1]
-        d2 = np.min(_squared_distances(tiled[:, :d], np.array(centres), out[:, :d]), axis=1)
+        if j > 1:  # only the newest centre's distances are new
+            np.minimum(d2, _squared_distances_to(x, centres[-1], out), out=d2)
         total = d2.sum()
         idx = int(rng.choice(len(x), p=d2 / total)) if total > 0 else int(rng.integers(len(x)))
         centres.append(x[idx])
