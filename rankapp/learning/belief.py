@@ -361,13 +361,8 @@ class _StoredRankings:
             initial=0.0)))
         self.incremental = self.unshifted and spread * max(n - 1, 1) < 600.0
         # single precision: exps of relative utilities (|u| <= spread) stay far inside its
-        # range (3e38 = e^88); their suffix sums are >= 1 (the last item's 1). Past 80 (far
-        # apart items, as revealing questions can be) each query's utilities are shifted
-        # down, per particle, by c = max(0, max_k u_k - 80): every exp, the last item's
-        # e^-c included, then lies in [e^-80, e^80] while spread < 160
-        self.single = spread < 160.0
-        self.shifted32 = spread >= 80.0
-        self.chosen_items = 1 if likelihood == "top" else n - 1
+        # range (3e38 = e^88); their suffix sums are >= 1 (the last item's 1)
+        self.single = spread < 80.0
         # suffix sums are <= n e^spread: multiply ``group`` of them before each log
         self.group = int(min(max(n - 1, 1), max(1.0, 80.0 // (spread + np.log(n)))))
         # single precision, with the chosen items' sum as a last row: one product gives both
@@ -418,21 +413,12 @@ class _StoredRankings:
         n, t, m = self.n, self.t, len(w)
         u = np.matmul(self.relative32, w.T, out=workspace32("utilities", (n - 1) * t + 1, m))
         lin = u[-1]  # the chosen items' utilities, summed
-        last: np.ndarray | float = 1.0  # the last item's exp
-        if self.shifted32:
-            rel = u[:-1].reshape(n - 1, t, m)
-            shift = np.max(rel, axis=0)  # (t, m)
-            shift -= np.float32(80.0)
-            np.maximum(shift, np.float32(0.0), out=shift)
-            rel -= shift
-            lin = lin - np.float32(self.chosen_items) * shift.sum(axis=0)
-            last = np.exp(np.negative(shift, out=shift), out=shift)
         e = np.exp(u[:-1], out=u[:-1]).reshape(n - 1, t, m)  # item k of query j: e[k, j]
-        if self.likelihood == "top":
+        if self.likelihood == "top":  # (the last item's exp is 1)
             norm = e.sum(axis=0)
-            norm += last
+            norm += 1.0
             return lin - np.log(norm, out=norm).sum(axis=0)
-        e[n - 2] += last
+        e[n - 2] += 1.0
         for k in range(n - 3, -1, -1):  # e[k] becomes the sum of items k..n-1
             e[k] += e[k + 1]
         g = self.group

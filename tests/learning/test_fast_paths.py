@@ -8,7 +8,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rankapp.learning.belief import _StoredRankings, uniform_ball
-from rankapp.learning.choice import ranking_log_prob, top_choice_log_prob
 from rankapp.learning.nearest import first_distinct
 from rankapp.learning.normals import standard_normal32
 from rankapp.learning.samplers.cmaes import CMAState
@@ -103,27 +102,3 @@ def test_kmeans_equals_its_plain_reference(n: int, d: int, k: int, repeats: int,
     fast_rng, ref_rng = np.random.default_rng(seed + 1), np.random.default_rng(seed + 1)
     assert np.array_equal(kmeans(x, k, fast_rng), _kmeans_reference(x, k, ref_rng))
     assert fast_rng.bit_generator.state == ref_rng.bit_generator.state
-
-
-@pytest.mark.parametrize("likelihood", ["ranking", "top"])
-@pytest.mark.parametrize("dim", [32, 64])
-def test_single_precision_loglik_of_far_apart_items_matches_the_exact_one(
-        likelihood: str, dim: int) -> None:
-    """Queries whose items lie far apart (relative utilities past 80, up to 160: corners of
-    the box at d = 32 and beyond) are scored in single precision with a per-particle shift:
-    finite and within a few 1e-7 relative of the exact double-precision formula, also for
-    particles on the unit sphere along the queries' widest differences (largest exps)."""
-    rng = np.random.default_rng(dim)
-    history = np.sign(rng.standard_normal((4 * 30, dim)))  # corners: spread up to 2 sqrt(d)
-    history[: 4 * 15] *= rng.uniform(0.2, 1.0, size=(4 * 15, dim))
-    stored = _StoredRankings(history, 30, 10.0, likelihood)
-    spread = float(np.sqrt((stored.relative ** 2).sum(axis=1)).max())
-    assert 80.0 <= spread < 160.0 and stored.single and stored.shifted32
-    widest = stored.relative / np.linalg.norm(stored.relative, axis=1, keepdims=True)
-    w = np.vstack([uniform_ball(300, dim, rng), widest, -widest])
-    u = (10.0 * (history @ w.T)).reshape(4, 30, -1)  # item k of query j: u[k, j]
-    exact = (ranking_log_prob(u, axis=0) if likelihood == "ranking"
-             else top_choice_log_prob(u, axis=0)).sum(axis=0)
-    single = stored.loglik_single(w.astype(np.float32))
-    assert np.all(np.isfinite(single))
-    assert np.abs(single - exact).max() < 1e-6 * np.abs(exact).max() + 1e-4
