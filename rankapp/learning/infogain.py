@@ -124,6 +124,17 @@ def information_gain(features: np.ndarray, samples: np.ndarray, beta: float,
     return float(ig[0]) if single else ig
 
 
+def information_gain32(features: np.ndarray, samples: np.ndarray, beta: float) -> np.ndarray:
+    """IG (nats) of a batch of queries (B, k, d) over samples w_m (M, d) in single precision,
+    about twice as fast as :func:`information_gain`: ample to rank candidate queries whose
+    IGs differ by more than its error (about 1e-6), as the greedy search ranks its own."""
+    x = np.asarray(features, dtype=float)
+    b, k, d = x.shape
+    u = beta * (x.reshape(b * k, d) @ np.asarray(samples, dtype=float).T)  # (B k, M)
+    u32 = np.ascontiguousarray(u.reshape(b, k, -1).transpose(1, 0, 2), dtype=np.float32)
+    return _ig_from_utilities(u32, None).astype(float)
+
+
 def select_exhaustive(pool: np.ndarray, k: int, samples: np.ndarray, beta: float) -> np.ndarray:
     """Indices (k,) of the k-subset of ``pool`` (P, d) with the highest IG (all subsets)."""
     p = len(pool)

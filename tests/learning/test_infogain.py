@@ -10,6 +10,7 @@ import pytest
 
 from rankapp.learning.infogain import (
     information_gain,
+    information_gain32,
     select,
     select_exhaustive,
     select_greedy,
@@ -61,6 +62,20 @@ def test_information_gain_weighted_and_batched() -> None:
     counts = np.array([1, 2, 3, 1, 1])
     weighted = information_gain(x[0], w, 2.0, weights=counts / counts.sum())
     assert weighted == pytest.approx(information_gain(x[0], np.repeat(w, counts, axis=0), 2.0))
+
+
+def test_single_precision_information_gain_ranks_questions_as_double_does() -> None:
+    """informative-revealing's continuous questions: 64 random ones of 4 items at d = 32,
+    belief samples of beta * w from tight to wide: IG to 1e-5 nats and the same best."""
+    rng = np.random.default_rng(6)
+    for spread in (0.3, 1.0, 3.0, 10.0):
+        questions = rng.uniform(-1, 1, size=(64, 4, 32))
+        samples = spread * rng.normal(size=(64, 32)) / np.sqrt(32)
+        double = information_gain(questions, samples, 1.0)
+        single = information_gain32(questions, samples, 1.0)
+        assert single.dtype == np.float64 and single.shape == (64,)
+        assert np.abs(single - double).max() < 1e-5
+        assert int(np.argmax(single)) == int(np.argmax(double))
 
 
 def test_information_gain_bounds_and_extremes() -> None:

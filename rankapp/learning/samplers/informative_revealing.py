@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from rankapp.learning.infogain import information_gain
+from rankapp.learning.infogain import information_gain, information_gain32
 from rankapp.learning.samplers.revealing import RevealingSampler
 
 
@@ -28,7 +28,11 @@ class InformativeRevealingSampler(RevealingSampler):
         cfg = self.ctx.config
         if np.isinf(cfg.reveal_weight):
             return log_reveal
-        ig = information_gain(questions, samples, 1.0) / math.log(2.0)  # bits; beta * w
+        # continuous questions are distinct random points: single precision ranks them as
+        # double does (the same queries for 100 users, docs/learning.md, "Latency"); discrete
+        # ones can tie to the last bit (the same rows in another order): double there
+        gain = information_gain if self.ctx.discrete else information_gain32
+        ig = gain(questions, samples, 1.0) / math.log(2.0)  # bits; samples are beta * w
         if cfg.reveal_weight == 0.0:
             return ig
         reveal = np.exp(log_reveal) if cfg.reveal_form == "plain" else log_reveal
