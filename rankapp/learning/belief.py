@@ -235,7 +235,10 @@ class SMCBelief(_ParticleBelief):
         if stored.single:
             accepted = self._move_single(w, ll, stored, steps, moves)
         else:
-            accepted = self._move_double(w, ll, stored, steps.astype(float), moves)
+            # (a reused double-precision copy: a fresh one is 512 kB of page faults)
+            unit = workspace("steps64", 2 * n, d)
+            np.copyto(unit, steps)
+            accepted = self._move_double(w, ll, stored, unit, moves)
         self.last_acceptance = accepted / moves
         self.particles, self._ll = w, ll
 
@@ -304,14 +307,17 @@ class SMCBelief(_ParticleBelief):
         queries whose utilities could leave single precision's range."""
         n, d = w.shape
         prop, inner = workspace("prop", n, d), workspace("inner", n * d)
+        # the steps scaled once, again only when the scale changes (rarely: a few moves in
+        # a thousand), not every move
+        step = np.multiply(steps, self.scale, out=workspace("step64", *steps.shape))
+        uniforms = workspace("uniforms", n)
         accepted = 0.0
         for _ in range(moves):
             # each particle proposes one step of the set, drawn afresh every move
-            np.take(steps, self.rng.integers(0, len(steps), n), axis=0, out=prop, mode="clip")
-            prop *= self.scale
+            np.take(step, self.rng.integers(0, len(steps), n), axis=0, out=prop, mode="clip")
             prop += w
             inside = np.einsum("ij,ij->i", prop, prop) <= 1.0  # the prior: the unit ball
-            log_u = np.log(self.rng.random(n))
+            log_u = np.log(self.rng.random(out=uniforms), out=uniforms)
             if inside.all():  # scored: the proposals inside the ball, the rest are rejected
                 scored, ll_prop = None, stored.loglik(prop)
                 accept = log_u < ll_prop - ll
@@ -324,11 +330,14 @@ class SMCBelief(_ParticleBelief):
             ll_take = ll_prop[take]
             if scored is not None:
                 take = scored[take]
-            w[take] = prop[take]
+            # (np.take into a buffer: faster than the fancy-index gather)
+            w[take] = np.take(prop, take, axis=0, mode="clip",
+                              out=inner[: len(take) * d].reshape(-1, d))
             ll[take] = ll_take
             rate = len(take) / n
             accepted += rate
-            self._adapt(rate)
+            if self._adapt(rate):
+                np.multiply(steps, self.scale, out=step)
         return accepted
 
 
