@@ -17,6 +17,8 @@ from rankapp.learning.normals import standard_normal32
 from rankapp.learning.workspace import workspace, workspace32
 
 LIKELIHOODS: tuple[str, ...] = ("ranking", "top")
+#: SMCBelief's Metropolis kernels: random-walk ("rwm") or Metropolis-adjusted Langevin.
+MOVE_KERNELS: tuple[str, ...] = ("rwm", "mala")
 
 
 def uniform_ball(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
@@ -180,8 +182,13 @@ class SMCBelief(_ParticleBelief):
     def __init__(self, dim: int, n_particles: int = 1000, beta: float = 10.0,
                  likelihood: str = "ranking", rng: np.random.Generator | None = None,
                  n_moves: int = 8, resample_below: float = 0.5, move_budget: int = 0,
-                 max_moves: int = 40) -> None:
+                 max_moves: int = 40, move_kernel: str = "rwm") -> None:
         super().__init__(dim, n_particles, beta, likelihood, rng or np.random.default_rng())
+        if move_kernel not in MOVE_KERNELS:
+            raise ValueError(f"move_kernel must be one of {MOVE_KERNELS}, not {move_kernel!r}")
+        self.move_kernel = move_kernel
+        #: MALA's step, relative to 1.65 d^(-1/6) (adapted toward 45-70 % acceptance)
+        self.mala_scale = 1.0
         self.n_moves = int(n_moves)
         self.move_budget = int(move_budget)
         self.max_moves = int(max_moves)
@@ -227,6 +234,11 @@ class SMCBelief(_ParticleBelief):
         stored = self._stored_rankings(history, t)
         centred = w - w.mean(axis=0)
         cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(d)
+        if self.move_kernel == "mala" and (stored.single or stored.incremental):
+            root = np.linalg.cholesky(cov)
+            self.last_acceptance = self._move_mala(w, ll, stored, root, moves) / moves
+            self.particles, self._ll = w, ll
+            return
         root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(d))).astype(np.float32)
         # a symmetric set of proposal steps, in a reused buffer (256 kB: page faults)
         steps = workspace32("steps", 2 * n, d)
@@ -341,6 +353,71 @@ class SMCBelief(_ParticleBelief):
         return accepted
 
 
+    def _move_mala(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
+                   root: np.ndarray, moves: int) -> float:
+        """``moves`` Metropolis-adjusted Langevin moves of particles ``w`` whose
+        log-likelihoods are ``ll`` (both updated in place), preconditioned by the particles'
+        covariance ``root @ root.T``; single precision when the stored queries allow it.
+        Returns the sum of the moves' acceptance rates.
+
+        In the whitened frame v (w = v @ root.T), with G the gradient of the
+        log-likelihood in v, a particle proposes v' = v + s (s/2 G + z), z standard
+        normal; the reverse move needs z' = -z - s/2 (G + G'), so log alpha = ll' - ll +
+        (|z|^2 - |z'|^2) / 2, and proposals outside the unit ball are rejected."""
+        n, d = w.shape
+        dtype = np.float32 if stored.single else np.float64
+        root_t = np.ascontiguousarray(root.T, dtype=dtype)
+        rel = (stored.relative32 if stored.single else stored._relative_and_chosen) @ root
+        rel = np.ascontiguousarray(rel, dtype=dtype)  # the stored queries in the frame v
+        pos = np.linalg.solve(root, w.T).T.astype(dtype)  # the particles in the frame v
+        ll_cur, g_cur = stored.loglik_grad(pos, rel)
+        ll_cur, g_cur = ll_cur.copy(), g_cur.copy()
+        base = 1.65 / d ** (1.0 / 6.0)
+        buf = (workspace32 if stored.single else workspace)
+        step, prop, back = buf("mala_step", n, d), buf("mala_prop", n, d), buf("mala_back", n, d)
+        log_alpha = np.empty(n, dtype=dtype)
+        moved = np.zeros(n, dtype=bool)
+        accepted = 0.0
+        with np.errstate(over="ignore", invalid="ignore"):  # proposals outside the ball
+            for _ in range(moves):
+                s = dtype(base * self.mala_scale)
+                z = (standard_normal32(self.rng, n * d) if stored.single
+                     else self.rng.standard_normal(n * d)).reshape(n, d)
+                np.multiply(g_cur, s / 2, out=step)
+                step += z
+                np.multiply(step, s, out=prop)
+                prop += pos
+                inside = _squared_norms(np.matmul(prop, root_t, out=back)) <= 1.0  # the ball
+                ll_prop, g_prop = stored.loglik_grad(prop, rel)
+                np.add(g_cur, g_prop, out=back)
+                back *= -s / 2
+                back -= z  # the reverse move's normal z'
+                np.subtract(ll_prop, ll_cur, out=log_alpha)
+                log_alpha += (_squared_norms(z) - _squared_norms(back)) / 2
+                log_u = self.rng.random(n, dtype=dtype)
+                log_u += dtype(1e-30)
+                take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & inside)
+                pos[take] = prop[take]
+                ll_cur[take] = ll_prop[take]
+                g_cur[take] = g_prop[take]
+                moved[take] = True
+                rate = len(take) / n
+                accepted += rate
+                self._adapt_mala(rate)
+        w[moved] = pos[moved] @ root_t  # (the others keep their w exactly)
+        ll[moved] = ll_cur[moved]
+        return accepted
+
+    #: the acceptance rates MALA's step is adapted toward
+    mala_acceptance: tuple[float, float] = (0.45, 0.7)
+
+    def _adapt_mala(self, rate: float) -> None:
+        """MALA's step toward ``mala_acceptance``."""
+        if rate < self.mala_acceptance[0]:
+            self.mala_scale *= 0.9
+        elif rate > self.mala_acceptance[1]:
+            self.mala_scale *= 1.1
+
 class _StoredRankings:
     """The told queries and the log-likelihood of all of them for a batch of w in the unit
     ball; ``history`` is item-major (see ``_ParticleBelief._loglik``).
@@ -438,13 +515,70 @@ class _StoredRankings:
         return lin - logs.sum(axis=(0, 1))
 
 
+    def loglik_grad(self, w: np.ndarray, rel: np.ndarray | None = None,
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`loglik` (M,) and its gradient in w (M, d) for ``w`` (M, d), in single
+        precision for float32 ``w`` (needs ``single``), else double (needs ``incremental``).
+        ``rel``: the relative utilities' matrix (``relative32``, or in double precision
+        ``relative`` with ``chosen_relative`` as a last row) in another frame, w's; both
+        results are workspace buffers, valid until the next call.
+
+        Query j's items relative to its last, r_k = beta (x_k - x_last) (r_last = 0), and
+        e_k = exp(r_k . w): ll_j = sum_{k < n-1} (r_k . w - log S_k), S_k = sum_{i >= k} e_i,
+        so grad ll_j = sum_{k < n-1} r_k - sum_i r_i e_i sum_{k <= i} 1 / S_k (ranking), and
+        r_0 - sum_i r_i e_i / S_0 for the top choice."""
+        n, t, m = self.n, self.t, len(w)
+        single = w.dtype == np.float32
+        buf = workspace32 if single else workspace
+        if rel is None:
+            rel = self.relative32 if single else self._relative_and_chosen
+        u = np.matmul(rel, w.T, out=buf("grad_u", (n - 1) * t + 1, m))
+        lin = u[-1]  # the chosen items' utilities, summed
+        e = np.exp(u[:-1], out=u[:-1]).reshape(n - 1, t, m)  # item k of query j: e[k, j]
+        ll = buf("grad_ll", m)
+        if self.likelihood == "top":
+            norm = e.sum(axis=0)
+            norm += 1.0
+            np.subtract(lin, np.log(norm).sum(axis=0), out=ll)
+            e /= norm
+        else:
+            suffix = buf("grad_suffix", n - 1, t, m)  # S_k, k < n - 1 (the last exp is 1)
+            np.add(e[n - 2], 1.0, out=suffix[n - 2])
+            for k in range(n - 3, -1, -1):
+                np.add(e[k], suffix[k + 1], out=suffix[k])
+            prod = buf("grad_prod", t, m)  # products of ``group`` S_k: no overflow
+            g = self.group
+            logs = np.zeros(m, dtype=w.dtype)
+            for first in range(0, n - 1, g):
+                np.copyto(prod, suffix[first])
+                for k in range(first + 1, min(first + g, n - 1)):
+                    prod *= suffix[k]
+                logs += np.log(prod, out=prod).sum(axis=0)
+            np.subtract(lin, logs, out=ll)
+            np.reciprocal(suffix, out=suffix)
+            for k in range(1, n - 1):  # sum_{k <= i} 1 / S_k (np.cumsum: 10x slower here)
+                suffix[k] += suffix[k - 1]
+            e *= suffix
+        grad = np.matmul(e.reshape((n - 1) * t, m).T, rel[:-1], out=buf("grad_g", m, len(rel[0])))
+        np.subtract(rel[-1], grad, out=grad)
+        return ll, grad
+
+    @property
+    def _relative_and_chosen(self) -> np.ndarray:
+        """``relative`` with ``chosen_relative`` as a last row, in double precision."""
+        cached = getattr(self, "_relative64", None)
+        if cached is None:
+            cached = self._relative64 = np.vstack([self.relative, self.chosen_relative])
+        return cached
+
 def make_belief(kind: str, dim: int, beta: float, rng: np.random.Generator, *,
                 n_particles: int, likelihood: str, n_moves: int = 8,
-                resample_below: float = 0.5, move_budget: int = 0) -> _ParticleBelief:
+                resample_below: float = 0.5, move_budget: int = 0,
+                move_kernel: str = "rwm") -> _ParticleBelief:
     """The belief named ``kind`` ("smc" or "importance")."""
     if kind == "smc":
         return SMCBelief(dim, n_particles, beta, likelihood, rng, n_moves, resample_below,
-                         move_budget)
+                         move_budget, move_kernel=move_kernel)
     if kind == "importance":
         return ImportanceBelief(dim, n_particles, beta, likelihood, rng)
     raise ValueError(f"belief must be 'smc' or 'importance', not {kind!r}")

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from rankapp.learning.belief import LIKELIHOODS
+from rankapp.learning.belief import LIKELIHOODS, MOVE_KERNELS
 from rankapp.learning.infogain import SEARCHES
 
 #: LearnerConfig.cma_rates: pycma's own learning rates, or those of Hansen's tutorial.
@@ -14,7 +14,7 @@ CMA_RATES: tuple[str, ...] = ("pycma", "tutorial")
 #: field -> its allowed values, checked when a configuration is made.
 CHOICES: dict[str, tuple[str, ...]] = {
     "belief": ("smc", "importance"), "likelihood": LIKELIHOODS, "ig_search": SEARCHES,
-    "infogain_search": SEARCHES, "box": ("clip", "resample"),
+    "move_kernel": MOVE_KERNELS, "infogain_search": SEARCHES, "box": ("clip", "resample"),
     "reveal_form": ("plain", "log"), "cma_rates": CMA_RATES,
     "infogain_objective": ("mutual", "plugin"), "spread_tell": ("shown", "shrunk"),
 }
@@ -29,6 +29,8 @@ class LearnerConfig:
     n_moves, move_budget: Metropolis moves after each resampling: at least ``n_moves``, and
         up to ``move_budget / (rounds + 10)`` (max 40): more while few rankings make moves
         cheap, so every round costs about the same as the last.
+    move_kernel: the SMC belief's moves: "rwm" (random-walk Metropolis) or "mala"
+        (Metropolis-adjusted Langevin, preconditioned by the particles' covariance).
     n_candidates: D, the CMA-ES samples per query for cmaes-ig / cmaes-kmeans.
     ig_samples: M, belief samples that estimate information gain.
     ig_pool: cmaes-ig lets IG choose only among the ``ig_pool`` candidates the posterior
@@ -75,6 +77,7 @@ class LearnerConfig:
     n_moves: int = 8
     move_budget: int = 320
     resample_below: float = 0.5
+    move_kernel: str = "rwm"
     n_candidates: int = 200
     ig_samples: int = 256
     ig_pool: int | None = 30

@@ -1,0 +1,134 @@
+"""Mixing per CPU ms of the SMC belief's move kernels (random-walk Metropolis vs MALA).
+
+    python benchmarks/mix_move_kernels.py [--dim 32] [--users 3] [--rounds 1 5 15 30]
+        [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8] [--repeat 3]
+        [--mala-acceptance LOW HIGH]
+
+One BLAS thread. The belief states are those of real ``cmaes-ig`` sessions (argmax users,
+queries of 4, as ``bench_learning.py``), captured as a resample-move phase starts at the
+given rounds (rankings told). From each state, a phase of k moves of each kernel starts
+from the same resampled particles w0 (the same rng); printed per kernel and k, averaged
+over the users: the phase's least CPU time over ``--repeat`` runs (resampling and the
+covariance included), the mean squared jump |L^-1 (w_k - w0)|^2 / d in the particles'
+whitened frame (L the Cholesky root of their covariance), the fraction of particles moved,
+and the correlation over particles of w0 and w_k projected on the posterior mean's
+direction and on the slowest principal direction (the largest correlation of the d).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import copy  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from rankapp.learning import PreferenceLearner  # noqa: E402
+from rankapp.learning.belief import SMCBelief, systematic_resample  # noqa: E402
+from rankapp.simulation.users import sample_w_star  # noqa: E402
+
+
+def captured_states(dim: int, user: int, rounds: list[int]) -> dict[int, SMCBelief]:
+    """The belief of a cmaes-ig session as the first move phase at each of ``rounds``
+    (rankings told, or the next round that resamples) starts: deep copies."""
+    rng = np.random.default_rng(1000 + user)
+    w = sample_w_star(dim, rng)
+    learner = PreferenceLearner(dim=dim, sampler="cmaes-ig", query_size=4, seed=user)
+    belief = learner.belief
+    states: dict[int, SMCBelief] = {}
+    original = belief._resample_move
+
+    def capture() -> None:
+        told = len(belief._ordered)
+        for r in rounds:
+            if r not in states and told >= r:
+                states[r] = copy.deepcopy(belief)
+                del states[r]._resample_move  # the copy's own method, not this hook
+        original()
+
+    belief._resample_move = capture  # type: ignore[method-assign]
+    while len(states) < len(rounds) and len(belief._ordered) < 2 * max(rounds):
+        q = learner.ask()
+        learner.tell([int(i) for i in np.argsort(-(q.features @ w))])
+    return states
+
+
+def _warmed_mala_scale(state: SMCBelief, moves: int = 40) -> float:
+    """MALA's step scale after a phase of ``moves`` moves from ``state`` (a session carries
+    its scale from round to round; the captured states are of random-walk sessions)."""
+    b = copy.deepcopy(state)
+    b.move_kernel, b.n_moves, b.max_moves, b.move_budget = "mala", moves, moves, 0
+    b.rng = np.random.default_rng(12345)
+    b._resample_move()
+    return b.mala_scale
+
+
+def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, float]:
+    """One phase of ``moves`` moves of ``kernel`` from ``state``: its metrics."""
+    start = copy.deepcopy(state)
+    picked = systematic_resample(start.weights, start.n_particles, copy.deepcopy(start.rng))
+    w0 = start.particles[picked]
+    scale = _warmed_mala_scale(state) if kernel == "mala" else None
+    best = np.inf
+    for _ in range(repeat):
+        b = copy.deepcopy(state)
+        b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
+        if scale is not None:
+            b.mala_scale = scale
+        t0 = time.process_time()
+        b._resample_move()
+        best = min(best, time.process_time() - t0)
+    wk = b.particles
+    centred = w0 - w0.mean(axis=0)
+    cov = centred.T @ centred / (len(w0) - 1) + 1e-9 * np.eye(w0.shape[1])
+    root = np.linalg.cholesky(cov)
+    jump = np.linalg.solve(root, (wk - w0).T)
+    _, vecs = np.linalg.eigh(cov)
+    p0, pk = w0 @ vecs, wk @ vecs
+    corr = [np.corrcoef(p0[:, j], pk[:, j])[0, 1] for j in range(w0.shape[1])]
+    mean_dir = w0.mean(axis=0) / np.linalg.norm(w0.mean(axis=0))
+    return {"ms": 1e3 * best, "msjd": float(np.mean(jump**2)),
+            "moved": float(np.mean(np.any(wk != w0, axis=1))),
+            "corr_mean": float(np.corrcoef(w0 @ mean_dir, wk @ mean_dir)[0, 1]),
+            "corr_worst": float(np.max(corr)), "accept": b.last_acceptance,
+            "scale": b.mala_scale if kernel == "mala" else b.scale}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--dim", type=int, default=32)
+    ap.add_argument("--users", type=int, default=3)
+    ap.add_argument("--rounds", type=int, nargs="+", default=[1, 5, 15, 30])
+    ap.add_argument("--rwm-moves", type=int, nargs="+", default=[2, 4, 8, 16, 29])
+    ap.add_argument("--mala-moves", type=int, nargs="+", default=[1, 2, 4, 8])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--mala-acceptance", type=float, nargs=2, default=None,
+                    metavar=("LOW", "HIGH"), help="MALA's acceptance band (default 0.45 0.7)")
+    args = ap.parse_args()
+    if args.mala_acceptance:
+        SMCBelief.mala_acceptance = tuple(args.mala_acceptance)
+    states = [captured_states(args.dim, u, args.rounds) for u in range(args.users)]
+    print(f"d = {args.dim}, {args.users} users; per kernel and moves k: CPU ms of the phase, "
+          "mean squared whitened jump, moved, corr(w0, wk) on the mean's direction / "
+          "the slowest principal direction, acceptance; means over users")
+    for r in args.rounds:
+        told = [s[r].n_particles and len(s[r]._ordered) for s in states if r in s]
+        print(f"\nround {r} (rankings told {told})")
+        print(f"{'kernel':>6} {'k':>3} {'ms':>6} {'msjd':>6} {'msjd/ms':>7} {'moved':>5} "
+              f"{'c_mean':>6} {'c_worst':>7} {'acc':>5} {'scale':>5}")
+        for kernel, ks in (("rwm", args.rwm_moves), ("mala", args.mala_moves)):
+            for k in ks:
+                rows = [phase(s[r], kernel, k, args.repeat) for s in states if r in s]
+                m = {key: float(np.mean([row[key] for row in rows])) for key in rows[0]}
+                print(f"{kernel:>6} {k:>3} {m['ms']:6.2f} {m['msjd']:6.3f} "
+                      f"{m['msjd'] / m['ms']:7.3f} {m['moved']:5.2f} {m['corr_mean']:6.3f} "
+                      f"{m['corr_worst']:7.3f} {m['accept']:5.2f} {m['scale']:5.2f}")
+
+
+if __name__ == "__main__":
+    main()
