@@ -12,7 +12,8 @@ over the users: the phase's least CPU time over ``--repeat`` runs (resampling an
 covariance included), the mean squared jump |L^-1 (w_k - w0)|^2 / d in the particles'
 whitened frame (L the Cholesky root of their covariance), the fraction of particles moved,
 and the correlation over particles of w0 and w_k projected on the posterior mean's
-direction and on the slowest principal direction (the largest correlation of the d).
+direction and on the slowest principal direction (the largest correlation of the d). Then per round the cost and jump of one
+move of each kernel, and MALA's jump per CPU ms over the random walk's ("per ms x").
 """
 
 from __future__ import annotations
@@ -25,11 +26,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import copy  # noqa: E402
 import time  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from rankapp.learning import PreferenceLearner  # noqa: E402
 from rankapp.learning.belief import SMCBelief, systematic_resample  # noqa: E402
+from rankapp.learning.normals import standard_normal32  # noqa: E402
 from rankapp.simulation.users import sample_w_star  # noqa: E402
 
 
@@ -116,18 +119,47 @@ def main() -> None:
     print(f"d = {args.dim}, {args.users} users; per kernel and moves k: CPU ms of the phase, "
           "mean squared whitened jump, moved, corr(w0, wk) on the mean's direction / "
           "the slowest principal direction, acceptance; means over users")
+    summary = []
     for r in args.rounds:
         told = [s[r].n_particles and len(s[r]._ordered) for s in states if r in s]
         print(f"\nround {r} (rankings told {told})")
         print(f"{'kernel':>6} {'k':>3} {'ms':>6} {'msjd':>6} {'msjd/ms':>7} {'moved':>5} "
               f"{'c_mean':>6} {'c_worst':>7} {'acc':>5} {'scale':>5}")
+        per_move = {}
         for kernel, ks in (("rwm", args.rwm_moves), ("mala", args.mala_moves)):
             for k in ks:
                 rows = [phase(s[r], kernel, k, args.repeat) for s in states if r in s]
                 m = {key: float(np.mean([row[key] for row in rows])) for key in rows[0]}
+                per_move[kernel, k] = m
                 print(f"{kernel:>6} {k:>3} {m['ms']:6.2f} {m['msjd']:6.3f} "
                       f"{m['msjd'] / m['ms']:7.3f} {m['moved']:5.2f} {m['corr_mean']:6.3f} "
                       f"{m['corr_worst']:7.3f} {m['accept']:5.2f} {m['scale']:5.2f}")
+        summary.append((r, *_per_move(per_move, "rwm", args.rwm_moves),
+                        *_per_move(per_move, "mala", args.mala_moves)))
+    rng = np.random.default_rng(0)
+    normals = min(_cpu(lambda: standard_normal32(rng, 1000 * args.dim)) for _ in range(200))
+    print(f"\nper move (the phases' time and jump between the fewest and most moves): "
+          f"CPU us, mean squared whitened jump; {1000 * args.dim} normals alone "
+          f"(standard_normal32) {1e6 * normals:.0f} us")
+    print(f"{'round':>5} {'rwm us':>6} {'jump':>6} {'mala us':>7} {'jump':>6} "
+          f"{'jump x':>6} {'per ms x':>8}")
+    for r, rwm_us, rwm_jump, mala_us, mala_jump in summary:
+        print(f"{r:>5} {rwm_us:6.0f} {rwm_jump:6.3f} {mala_us:7.0f} {mala_jump:6.3f} "
+              f"{mala_jump / rwm_jump:6.2f} {mala_jump / mala_us / (rwm_jump / rwm_us):8.2f}")
+
+
+def _cpu(f: Callable[[], object]) -> float:
+    start = time.process_time()
+    f()
+    return time.process_time() - start
+
+
+def _per_move(rows: dict[tuple[str, int], dict[str, float]], kernel: str,
+              ks: list[int]) -> tuple[float, float]:
+    """A kernel's CPU us and mean squared jump per move, between its fewest and most moves."""
+    lo, hi = rows[kernel, min(ks)], rows[kernel, max(ks)]
+    moves = max(ks) - min(ks)
+    return 1e3 * (hi["ms"] - lo["ms"]) / moves, (hi["msjd"] - lo["msjd"]) / moves
 
 
 if __name__ == "__main__":

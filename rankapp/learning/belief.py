@@ -176,7 +176,10 @@ class SMCBelief(_ParticleBelief):
     cheap, ``n_moves`` at the last round. ``last_acceptance`` is the last phase's mean
     acceptance rate. The moves run in single precision (double when the stored queries'
     utilities could leave its range), and each particle's log-likelihood of the stored
-    rankings is kept from round to round rather than recomputed.
+    rankings is kept from round to round rather than recomputed. ``move_kernel="mala"``
+    makes Metropolis-adjusted Langevin moves instead (:meth:`_move_mala`; random-walk ones
+    where the stored queries' relative utilities leave exp's range): measured to mix less
+    per CPU ms than the random walk at rounds 1-10 (docs/learning.md, "MALA moves").
     """
 
     def __init__(self, dim: int, n_particles: int = 1000, beta: float = 10.0,
