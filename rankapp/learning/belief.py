@@ -172,8 +172,9 @@ class SMCBelief(_ParticleBelief):
     A phase makes ``max(n_moves, min(max_moves, move_budget // (rounds + 10)))`` moves, a
     move costing about ``rounds + 10`` replays of one query: many moves while they are
     cheap, ``n_moves`` at the last round. ``last_acceptance`` is the last phase's mean
-    acceptance rate. The moves run in single precision (double when the stored queries'
-    utilities could leave its range), and each particle's log-likelihood of the stored
+    acceptance rate. The moves run in single precision (any particle whose utilities leave
+    its range rescored in double; all of them in double when the stored queries' utilities
+    could leave double's unshifted range), and each particle's log-likelihood of the stored
     rankings is kept from round to round rather than recomputed.
     """
 
@@ -269,7 +270,9 @@ class SMCBelief(_ParticleBelief):
         diff, accept = np.empty(n, dtype=np.float32), np.empty(n, dtype=bool)
         # with few stored rankings scoring every proposal is cheaper than picking out those
         # inside the ball first
-        pick_inside = stored.t * (stored.n - 1) >= 24
+        # inside first, too, where some utilities can leave single precision's range: the
+        # proposals outside would be rescored in double for nothing
+        pick_inside = stored.t * (stored.n - 1) >= 24 or not stored.exact32
         accepted = 0.0
         with np.errstate(over="ignore"):  # only proposals outside the ball can overflow
             for pick, lu in zip(picks, log_u, strict=True):
@@ -369,9 +372,12 @@ class _StoredRankings:
         spread = float(np.sqrt(np.einsum("ij,ij->i", self.relative, self.relative).max(
             initial=0.0)))
         self.incremental = self.unshifted and spread * max(n - 1, 1) < 600.0
-        # single precision: exps of relative utilities (|u| <= spread) stay far inside its
-        # range (3e38 = e^88); their suffix sums are >= 1 (the last item's 1)
-        self.single = spread < 80.0
+        # single precision wherever the double-precision relative path is valid: the exps
+        # of relative utilities (|u| <= spread) stay inside its range (3e38 = e^88) for
+        # every w in the ball while spread < 80 (``exact32``); beyond, the few w whose
+        # exps overflow are rescored in double. Suffix sums are >= 1 (the last item's 1).
+        self.exact32 = spread < 80.0
+        self.single = self.incremental
         # suffix sums are <= n e^spread: multiply ``group`` of them before each log
         self.group = int(min(max(n - 1, 1), max(1.0, 80.0 // (spread + np.log(n)))))
         # single precision, with the chosen items' sum as a last row: one product gives both
@@ -418,7 +424,18 @@ class _StoredRankings:
         return w @ self.chosen_relative - norm.sum(axis=0)
 
     def loglik_single(self, w: np.ndarray) -> np.ndarray:
-        """:meth:`loglik` in single precision for ``w`` (M, d) float32 (needs ``single``)."""
+        """:meth:`loglik` in single precision for ``w`` (M, d) float32 (needs ``single``);
+        rows whose exps overflow it (only possible without ``exact32``) in double."""
+        if self.exact32:
+            return self._loglik32(w)
+        with np.errstate(over="ignore", invalid="ignore"):
+            ll = self._loglik32(w)
+            bad = np.flatnonzero(~np.isfinite(ll))
+        if len(bad):
+            ll[bad] = self.loglik(w[bad].astype(float))
+        return ll
+
+    def _loglik32(self, w: np.ndarray) -> np.ndarray:
         n, t, m = self.n, self.t, len(w)
         u = np.matmul(self.relative32, w.T, out=workspace32("utilities", (n - 1) * t + 1, m))
         lin = u[-1]  # the chosen items' utilities, summed

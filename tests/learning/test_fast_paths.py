@@ -41,6 +41,27 @@ def test_single_precision_loglik_matches_double(likelihood: str, dim: int,
     assert np.abs(single - double).max() < 1e-6 * np.abs(double).max() + 1e-4
 
 
+@pytest.mark.parametrize("likelihood", ["ranking", "top"])
+def test_single_precision_loglik_of_wide_queries_rescores_overflowing_particles(
+        likelihood: str) -> None:
+    """Queries whose items lie far apart (beta |x_j - x_last| up to 110, as revealing
+    questions' corners give) stay on the single-precision path; the particles whose exps
+    overflow it (w along x_j - x_last, |w| near 1) get the double value, the rest match it."""
+    rng = np.random.default_rng(5)
+    dim, t = 32, 12
+    history = rng.uniform(-1, 1, size=(4 * t, dim))
+    far = np.sign(rng.standard_normal(dim))  # one query's best item and its opposite last
+    history[0], history[3 * t] = far, -far  # (item-major: row k*t + j is item k of query j)
+    stored = _StoredRankings(history, t, 10.0, likelihood)
+    assert stored.single and not stored.exact32
+    w = uniform_ball(400, dim, rng)
+    w[:40] = far / np.linalg.norm(far) * rng.uniform(0.9, 1.0, (40, 1))  # these overflow
+    double = stored.loglik(w)
+    single = stored.loglik_single(w.astype(np.float32))
+    assert np.all(np.isfinite(single))
+    assert np.abs(single - double).max() < 1e-6 * np.abs(double).max() + 1e-3
+
+
 def test_box_muller_normals_are_standard() -> None:
     z = standard_normal32(np.random.default_rng(2), 200_001)
     assert z.shape == (200_001,) and z.dtype == np.float32
