@@ -372,12 +372,12 @@ class _StoredRankings:
         spread = float(np.sqrt(np.einsum("ij,ij->i", self.relative, self.relative).max(
             initial=0.0)))
         self.incremental = self.unshifted and spread * max(n - 1, 1) < 600.0
-        # single precision wherever the double-precision relative path is valid: the exps
-        # of relative utilities (|u| <= spread) stay inside its range (3e38 = e^88) for
-        # every w in the ball while spread < 80 (``exact32``); beyond, the few w whose
-        # exps overflow are rescored in double. Suffix sums are >= 1 (the last item's 1).
+        # single precision: the exps of relative utilities (|u| <= spread) stay inside its
+        # range (3e38 = e^88) for every w in the ball while spread < 80 (``exact32``); up
+        # to 120, the few w whose exps overflow (|w| cos(w, x_j - x_last) > 88 / spread)
+        # are rescored in double. Suffix sums are >= 1 (the last item's 1).
         self.exact32 = spread < 80.0
-        self.single = self.incremental
+        self.single = self.incremental and spread < 120.0
         # suffix sums are <= n e^spread: multiply ``group`` of them before each log
         self.group = int(min(max(n - 1, 1), max(1.0, 80.0 // (spread + np.log(n)))))
         # single precision, with the chosen items' sum as a last row: one product gives both
