@@ -174,8 +174,9 @@ class SMCBelief(_ParticleBelief):
     A phase makes ``max(n_moves, min(max_moves, move_budget // (rounds + 10)))`` moves, a
     move costing about ``rounds + 10`` replays of one query: many moves while they are
     cheap, ``n_moves`` at the last round. ``last_acceptance`` is the last phase's mean
-    acceptance rate. The moves run in single precision (double when the stored queries'
-    utilities could leave its range), and each particle's log-likelihood of the stored
+    acceptance rate. The moves run in single precision (any particle whose utilities leave
+    its range rescored in double; all of them in double when the stored queries' utilities
+    could leave double's unshifted range), and each particle's log-likelihood of the stored
     rankings is kept from round to round rather than recomputed. ``move_kernel="mala"``
     makes Metropolis-adjusted Langevin moves instead (:meth:`_move_mala`; random-walk ones
     where the stored queries' relative utilities leave exp's range): measured to mix less
@@ -284,7 +285,9 @@ class SMCBelief(_ParticleBelief):
         diff, accept = np.empty(n, dtype=np.float32), np.empty(n, dtype=bool)
         # with few stored rankings scoring every proposal is cheaper than picking out those
         # inside the ball first
-        pick_inside = stored.t * (stored.n - 1) >= 24
+        # inside first, too, where some utilities can leave single precision's range: the
+        # proposals outside would be rescored in double for nothing
+        pick_inside = stored.t * (stored.n - 1) >= 24 or not stored.exact32
         accepted = 0.0
         with np.errstate(over="ignore"):  # only proposals outside the ball can overflow
             for pick, lu in zip(picks, log_u, strict=True):
@@ -360,7 +363,7 @@ class SMCBelief(_ParticleBelief):
                    root: np.ndarray, moves: int) -> float:
         """``moves`` Metropolis-adjusted Langevin moves of particles ``w`` whose
         log-likelihoods are ``ll`` (both updated in place), preconditioned by the particles'
-        covariance ``root @ root.T``; single precision when the stored queries allow it.
+        covariance ``root @ root.T``; single precision while no w in the ball can overflow it (``exact32``).
         Returns the sum of the moves' acceptance rates.
 
         In the whitened frame v (w = v @ root.T), with G the gradient of the
@@ -368,15 +371,15 @@ class SMCBelief(_ParticleBelief):
         normal; the reverse move needs z' = -z - s/2 (G + G'), so log alpha = ll' - ll +
         (|z|^2 - |z'|^2) / 2, and proposals outside the unit ball are rejected."""
         n, d = w.shape
-        dtype = np.float32 if stored.single else np.float64
+        dtype = np.float32 if stored.exact32 else np.float64
         root_t = np.ascontiguousarray(root.T, dtype=dtype)
-        rel = (stored.relative32 if stored.single else stored._relative_and_chosen) @ root
+        rel = (stored.relative32 if stored.exact32 else stored._relative_and_chosen) @ root
         rel = np.ascontiguousarray(rel, dtype=dtype)  # the stored queries in the frame v
         pos = np.linalg.solve(root, w.T).T.astype(dtype)  # the particles in the frame v
         ll_cur, g_cur = stored.loglik_grad(pos, rel)
         ll_cur, g_cur = ll_cur.copy(), g_cur.copy()
         base = 1.65 / d ** (1.0 / 6.0)
-        buf = (workspace32 if stored.single else workspace)
+        buf = (workspace32 if stored.exact32 else workspace)
         step, prop, back = buf("mala_step", n, d), buf("mala_prop", n, d), buf("mala_back", n, d)
         log_alpha = np.empty(n, dtype=dtype)
         moved = np.zeros(n, dtype=bool)
@@ -384,7 +387,7 @@ class SMCBelief(_ParticleBelief):
         with np.errstate(over="ignore", invalid="ignore"):  # proposals outside the ball
             for _ in range(moves):
                 s = dtype(base * self.mala_scale)
-                z = (standard_normal32(self.rng, n * d) if stored.single
+                z = (standard_normal32(self.rng, n * d) if stored.exact32
                      else self.rng.standard_normal(n * d)).reshape(n, d)
                 np.multiply(g_cur, s / 2, out=step)
                 step += z
@@ -449,9 +452,12 @@ class _StoredRankings:
         spread = float(np.sqrt(np.einsum("ij,ij->i", self.relative, self.relative).max(
             initial=0.0)))
         self.incremental = self.unshifted and spread * max(n - 1, 1) < 600.0
-        # single precision: exps of relative utilities (|u| <= spread) stay far inside its
-        # range (3e38 = e^88); their suffix sums are >= 1 (the last item's 1)
-        self.single = spread < 80.0
+        # single precision: the exps of relative utilities (|u| <= spread) stay inside its
+        # range (3e38 = e^88) for every w in the ball while spread < 80 (``exact32``); up
+        # to 120, the few w whose exps overflow (|w| cos(w, x_j - x_last) > 88 / spread)
+        # are rescored in double. Suffix sums are >= 1 (the last item's 1).
+        self.exact32 = spread < 80.0
+        self.single = self.incremental and spread < 120.0
         # suffix sums are <= n e^spread: multiply ``group`` of them before each log
         self.group = int(min(max(n - 1, 1), max(1.0, 80.0 // (spread + np.log(n)))))
         # single precision, with the chosen items' sum as a last row: one product gives both
@@ -498,7 +504,18 @@ class _StoredRankings:
         return w @ self.chosen_relative - norm.sum(axis=0)
 
     def loglik_single(self, w: np.ndarray) -> np.ndarray:
-        """:meth:`loglik` in single precision for ``w`` (M, d) float32 (needs ``single``)."""
+        """:meth:`loglik` in single precision for ``w`` (M, d) float32 (needs ``single``);
+        rows whose exps overflow it (only possible without ``exact32``) in double."""
+        if self.exact32:
+            return self._loglik32(w)
+        with np.errstate(over="ignore", invalid="ignore"):
+            ll = self._loglik32(w)
+            bad = np.flatnonzero(~np.isfinite(ll))
+        if len(bad):
+            ll[bad] = self.loglik(w[bad].astype(float))
+        return ll
+
+    def _loglik32(self, w: np.ndarray) -> np.ndarray:
         n, t, m = self.n, self.t, len(w)
         u = np.matmul(self.relative32, w.T, out=workspace32("utilities", (n - 1) * t + 1, m))
         lin = u[-1]  # the chosen items' utilities, summed

@@ -85,7 +85,7 @@ def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single
     of the exact posterior's and their sd within 5 % (a missing or wrong reverse-proposal
     term moves the mean by 7-25 standard errors, a missing ball rejection by hundreds)."""
     belief, stored, mean, sd = exact_posterior(beta, queries)
-    assert stored.single is single  # single precision, and double (wide utilities)
+    assert stored.exact32 is single  # single precision, and double (wide utilities)
     start = belief.particles.copy()
     belief.n_moves = belief.max_moves = 100
     belief._resample_move()
