@@ -13,12 +13,14 @@ from __future__ import annotations
 import numpy as np
 
 from rankapp.learning.choice import ranking_log_prob, top_choice_log_prob
+from rankapp.learning.hamiltonian import leapfrog
 from rankapp.learning.normals import standard_normal32
 from rankapp.learning.workspace import workspace, workspace32
 
 LIKELIHOODS: tuple[str, ...] = ("ranking", "top")
-#: SMCBelief's Metropolis kernels: random-walk ("rwm") or Metropolis-adjusted Langevin.
-MOVE_KERNELS: tuple[str, ...] = ("rwm", "mala")
+#: SMCBelief's Metropolis kernels: random-walk ("rwm"), Metropolis-adjusted Langevin, or
+#: Hamiltonian trajectories that reflect off the unit sphere ("hmc").
+MOVE_KERNELS: tuple[str, ...] = ("rwm", "mala", "hmc")
 
 
 def uniform_ball(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
@@ -193,6 +195,9 @@ class SMCBelief(_ParticleBelief):
         self.move_kernel = move_kernel
         #: MALA's step, relative to 1.65 d^(-1/6) (adapted toward 45-70 % acceptance)
         self.mala_scale = 1.0
+        #: HMC's leapfrog step, relative to ``hmc_step`` d^(-1/4) (adapted toward
+        #: ``hmc_acceptance``)
+        self.hmc_scale = 1.0
         self.n_moves = int(n_moves)
         self.move_budget = int(move_budget)
         self.max_moves = int(max_moves)
@@ -241,6 +246,11 @@ class SMCBelief(_ParticleBelief):
         if self.move_kernel == "mala" and (stored.single or stored.incremental):
             root = np.linalg.cholesky(cov)
             self.last_acceptance = self._move_mala(w, ll, stored, root, moves) / moves
+            self.particles, self._ll = w, ll
+            return
+        if self.move_kernel == "hmc" and (stored.single or stored.incremental):
+            root = np.linalg.cholesky(cov)
+            self.last_acceptance = self._move_hmc(w, ll, stored, root, moves) / moves
             self.particles, self._ll = w, ll
             return
         root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(d))).astype(np.float32)
@@ -424,6 +434,82 @@ class SMCBelief(_ParticleBelief):
         elif rate > self.mala_acceptance[1]:
             self.mala_scale *= 1.1
 
+    #: HMC: leapfrog steps per trajectory, the base step (times d^(-1/4), in the frame
+    #: whitened by the particles' covariance), the acceptance band its scale is adapted to
+    hmc_steps: int = 4
+    hmc_step: float = 1.0
+    hmc_acceptance: tuple[float, float] = (0.6, 0.85)
+
+    def _move_hmc(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
+                  root: np.ndarray, trajectories: int) -> float:
+        """``trajectories`` Hamiltonian moves of particles ``w`` whose log-likelihoods are
+        ``ll`` (both updated in place): each draws fresh momenta in the frame whitened by
+        the particles' covariance ``root @ root.T``, makes ``hmc_steps`` leapfrog steps
+        with the exact gradient that reflect off the unit sphere
+        (:mod:`rankapp.learning.hamiltonian`), and is accepted by one Metropolis test of
+        the total energy. Each particle's step is the phase's times a uniform factor in
+        [0.8, 1.2] (drawn afresh each trajectory: no periodic orbits). Single precision
+        when the stored queries allow it (the crossing points in double). Returns the sum
+        of the trajectories' acceptance rates."""
+        n, d = w.shape
+        dtype = np.float32 if stored.single else np.float64
+        buf = (workspace32 if stored.single else workspace)
+        cov = root @ root.T
+        rel = stored.relative32 if stored.single else stored._relative_and_chosen
+        grad_rel = (rel.astype(np.float64) @ cov).astype(dtype)  # forces C grad ll at once
+        root_t = np.ascontiguousarray(root.T, dtype=dtype)
+        whiten = np.ascontiguousarray(np.linalg.inv(root).T, dtype=dtype)
+
+        def grad(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return stored.loglik_grad(x, rel, grad_rel)
+
+        pos = buf("hmc_pos", n, d)
+        np.copyto(pos, w)
+        ll_cur, f_cur = (a.copy() for a in grad(pos))
+        x, q, f = buf("hmc_x", n, d), buf("hmc_q", n, d), buf("hmc_f", n, d)
+        new, p = buf("hmc_new", n, d), buf("hmc_p", n, d)
+        log_alpha = np.empty(n, dtype=dtype)
+        moved = np.zeros(n, dtype=bool)
+        base = self.hmc_step / d ** 0.25
+        accepted = 0.0
+        with np.errstate(over="ignore", invalid="ignore"):
+            for _ in range(trajectories):
+                z = (standard_normal32(self.rng, n * d) if stored.single
+                     else self.rng.standard_normal(n * d)).reshape(n, d)
+                kinetic = _squared_norms(z) * 0.5
+                np.matmul(z, root_t, out=q)  # the velocity dw/dt = L z
+                eps = self.rng.random((n, 1), dtype=dtype)
+                eps *= dtype(0.4 * base * self.hmc_scale)
+                eps += dtype(0.8 * base * self.hmc_scale)
+                np.copyto(x, pos)
+                np.copyto(f, f_cur)
+                ll_new, stuck = leapfrog(x, q, f, eps, self.hmc_steps, grad, cov, new)
+                np.subtract(ll_new, ll_cur, out=log_alpha)
+                log_alpha += kinetic
+                log_alpha -= _squared_norms(np.matmul(q, whiten, out=p)) * dtype(0.5)
+                ok = (_squared_norms(x) <= 1.0) & ~stuck  # (rounding can leave the ball)
+                log_u = self.rng.random(n, dtype=dtype)
+                log_u += dtype(1e-30)
+                take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & ok)
+                pos[take] = x[take]
+                ll_cur[take] = ll_new[take]
+                f_cur[take] = f[take]
+                moved[take] = True
+                rate = len(take) / n
+                accepted += rate
+                self._adapt_hmc(rate)
+        w[moved] = pos[moved]  # (the others keep their w exactly)
+        ll[moved] = ll_cur[moved]
+        return accepted
+
+    def _adapt_hmc(self, rate: float) -> None:
+        """HMC's step toward ``hmc_acceptance``."""
+        if rate < self.hmc_acceptance[0]:
+            self.hmc_scale *= 0.9
+        elif rate > self.hmc_acceptance[1]:
+            self.hmc_scale *= 1.1
+
+
 class _StoredRankings:
     """The told queries and the log-likelihood of all of them for a batch of w in the unit
     ball; ``history`` is item-major (see ``_ParticleBelief._loglik``).
@@ -536,12 +622,14 @@ class _StoredRankings:
 
 
     def loglik_grad(self, w: np.ndarray, rel: np.ndarray | None = None,
-                    ) -> tuple[np.ndarray, np.ndarray]:
+                    grad_rel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`loglik` (M,) and its gradient in w (M, d) for ``w`` (M, d), in single
         precision for float32 ``w`` (needs ``single``), else double (needs ``incremental``).
         ``rel``: the relative utilities' matrix (``relative32``, or in double precision
         ``relative`` with ``chosen_relative`` as a last row) in another frame, w's; both
-        results are workspace buffers, valid until the next call.
+        results are workspace buffers, valid until the next call. ``grad_rel``: the matrix
+        whose rows the gradient is made of (default ``rel``); ``rel @ A`` gives the
+        gradient times A in the same product.
 
         Query j's items relative to its last, r_k = beta (x_k - x_last) (r_last = 0), and
         e_k = exp(r_k . w): ll_j = sum_{k < n-1} (r_k . w - log S_k), S_k = sum_{i >= k} e_i,
@@ -579,8 +667,11 @@ class _StoredRankings:
             for k in range(1, n - 1):  # sum_{k <= i} 1 / S_k (np.cumsum: 10x slower here)
                 suffix[k] += suffix[k - 1]
             e *= suffix
-        grad = np.matmul(e.reshape((n - 1) * t, m).T, rel[:-1], out=buf("grad_g", m, len(rel[0])))
-        np.subtract(rel[-1], grad, out=grad)
+        if grad_rel is None:
+            grad_rel = rel
+        grad = np.matmul(e.reshape((n - 1) * t, m).T, grad_rel[:-1],
+                         out=buf("grad_g", m, len(grad_rel[0])))
+        np.subtract(grad_rel[-1], grad, out=grad)
         return ll, grad
 
     @property

@@ -116,4 +116,4 @@ def test_option_reaches_the_belief_and_learns_at_d32() -> None:
     m = learner.belief.mean()
     assert m @ w_star / np.linalg.norm(m) > 0.7  # (0.84 with the random-walk moves)
     with pytest.raises(ValueError, match="move_kernel"):
-        parse_options(["move_kernel=hmc"])
+        parse_options(["move_kernel=nuts"])
