@@ -449,13 +449,14 @@ class SMCBelief(_ParticleBelief):
         (:mod:`rankapp.learning.hamiltonian`), and is accepted by one Metropolis test of
         the total energy. Each particle's step is the phase's times a uniform factor in
         [0.8, 1.2] (drawn afresh each trajectory: no periodic orbits). Single precision
-        when the stored queries allow it (the crossing points in double). Returns the sum
+        while no w in the ball can overflow it (``exact32``; the crossing points in
+        double). Returns the sum
         of the trajectories' acceptance rates."""
         n, d = w.shape
-        dtype = np.float32 if stored.single else np.float64
-        buf = (workspace32 if stored.single else workspace)
+        dtype = np.float32 if stored.exact32 else np.float64
+        buf = (workspace32 if stored.exact32 else workspace)
         cov = root @ root.T
-        rel = stored.relative32 if stored.single else stored._relative_and_chosen
+        rel = stored.relative32 if stored.exact32 else stored._relative_and_chosen
         grad_rel = (rel.astype(np.float64) @ cov).astype(dtype)  # forces C grad ll at once
         root_t = np.ascontiguousarray(root.T, dtype=dtype)
         whiten = np.ascontiguousarray(np.linalg.inv(root).T, dtype=dtype)
@@ -474,7 +475,7 @@ class SMCBelief(_ParticleBelief):
         accepted = 0.0
         with np.errstate(over="ignore", invalid="ignore"):
             for _ in range(trajectories):
-                z = (standard_normal32(self.rng, n * d) if stored.single
+                z = (standard_normal32(self.rng, n * d) if stored.exact32
                      else self.rng.standard_normal(n * d)).reshape(n, d)
                 kinetic = _squared_norms(z) * 0.5
                 np.matmul(z, root_t, out=q)  # the velocity dw/dt = L z

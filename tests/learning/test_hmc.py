@@ -108,7 +108,7 @@ def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single
     instead of at the crossing moves the mean by 10-47 standard errors)."""
     belief, stored, mean, sd = exact_posterior(beta, queries)
     belief.move_kernel = "hmc"
-    assert stored.single is single  # single precision, and double (wide utilities)
+    assert stored.exact32 is single  # single precision, and double (wide utilities)
     start = belief.particles.copy()
     belief.n_moves = belief.max_moves = 100
     belief._resample_move()
