@@ -1,8 +1,10 @@
-"""Mixing per CPU ms of the SMC belief's move kernels (random-walk Metropolis vs MALA).
+"""Mixing per CPU ms of the SMC belief's move kernels (random-walk Metropolis, MALA and
+Hamiltonian moves that reflect off the unit sphere).
 
     python benchmarks/mix_move_kernels.py [--dim 32] [--users 3] [--rounds 1 5 15 30]
-        [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8] [--repeat 3]
-        [--mala-acceptance LOW HIGH]
+        [--kernels rwm mala hmc] [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8]
+        [--hmc-moves 1 2 4] [--hmc-steps 4] [--hmc-step 1.0] [--repeat 3]
+        [--mala-acceptance LOW HIGH] [--hmc-acceptance LOW HIGH]
 
 One BLAS thread. The belief states are those of real ``cmaes-ig`` sessions (argmax users,
 queries of 4, as ``bench_learning.py``), captured as a resample-move phase starts at the
@@ -12,8 +14,12 @@ over the users: the phase's least CPU time over ``--repeat`` runs (resampling an
 covariance included), the mean squared jump |L^-1 (w_k - w0)|^2 / d in the particles'
 whitened frame (L the Cholesky root of their covariance), the fraction of particles moved,
 and the correlation over particles of w0 and w_k projected on the posterior mean's
-direction and on the slowest principal direction (the largest correlation of the d). Then per round the cost and jump of one
-move of each kernel, and MALA's jump per CPU ms over the random walk's ("per ms x").
+direction and on the slowest principal direction (the largest correlation of the d), and
+-ln of the latter per CPU ms ("decor/ms": for a chain whose correlation decays
+geometrically, the rate at which it forgets its start). Then per round the cost and jump of
+one move of each kernel (an HMC move is one trajectory of ``--hmc-steps`` leapfrog steps),
+each kernel's jump per CPU ms over the random walk's ("per ms x"), and each kernel's
+decorrelation per CPU ms over the random walk's, both at their most moves ("decor x").
 """
 
 from __future__ import annotations
@@ -61,14 +67,18 @@ def captured_states(dim: int, user: int, rounds: list[int]) -> dict[int, SMCBeli
     return states
 
 
-def _warmed_mala_scale(state: SMCBelief, moves: int = 40) -> float:
-    """MALA's step scale after a phase of ``moves`` moves from ``state`` (a session carries
-    its scale from round to round; the captured states are of random-walk sessions)."""
+def _warmed_scale(state: SMCBelief, kernel: str, moves: int = 40) -> float:
+    """MALA's or HMC's step scale after a phase of ``moves`` moves from ``state`` (a session
+    carries its scale from round to round; the captured states are of random-walk
+    sessions)."""
     b = copy.deepcopy(state)
-    b.move_kernel, b.n_moves, b.max_moves, b.move_budget = "mala", moves, moves, 0
+    b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
     b.rng = np.random.default_rng(12345)
     b._resample_move()
-    return b.mala_scale
+    return b.mala_scale if kernel == "mala" else b.hmc_scale
+
+
+_SCALE = {"mala": "mala_scale", "hmc": "hmc_scale", "rwm": "scale"}
 
 
 def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, float]:
@@ -76,13 +86,14 @@ def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, f
     start = copy.deepcopy(state)
     picked = systematic_resample(start.weights, start.n_particles, copy.deepcopy(start.rng))
     w0 = start.particles[picked]
-    scale = _warmed_mala_scale(state) if kernel == "mala" else None
+    scale = _warmed_scale(state, kernel, 40 if kernel == "mala" else 10) \
+        if kernel != "rwm" else None
     best = np.inf
     for _ in range(repeat):
         b = copy.deepcopy(state)
         b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
         if scale is not None:
-            b.mala_scale = scale
+            setattr(b, _SCALE[kernel], scale)
         t0 = time.process_time()
         b._resample_move()
         best = min(best, time.process_time() - t0)
@@ -99,7 +110,7 @@ def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, f
             "moved": float(np.mean(np.any(wk != w0, axis=1))),
             "corr_mean": float(np.corrcoef(w0 @ mean_dir, wk @ mean_dir)[0, 1]),
             "corr_worst": float(np.max(corr)), "accept": b.last_acceptance,
-            "scale": b.mala_scale if kernel == "mala" else b.scale}
+            "scale": getattr(b, _SCALE[kernel])}
 
 
 def main() -> None:
@@ -109,49 +120,76 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, nargs="+", default=[1, 5, 15, 30])
     ap.add_argument("--rwm-moves", type=int, nargs="+", default=[2, 4, 8, 16, 29])
     ap.add_argument("--mala-moves", type=int, nargs="+", default=[1, 2, 4, 8])
+    ap.add_argument("--hmc-moves", type=int, nargs="+", default=[1, 2, 4])
+    ap.add_argument("--hmc-steps", type=int, default=SMCBelief.hmc_steps,
+                    help="leapfrog steps per HMC trajectory")
+    ap.add_argument("--hmc-step", type=float, default=SMCBelief.hmc_step,
+                    help="HMC's base leapfrog step, times d^(-1/4)")
+    ap.add_argument("--hmc-acceptance", type=float, nargs=2, default=None,
+                    metavar=("LOW", "HIGH"), help="HMC's acceptance band (default 0.6 0.85)")
+    ap.add_argument("--kernels", nargs="+", default=["rwm", "mala", "hmc"],
+                    choices=["rwm", "mala", "hmc"])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--mala-acceptance", type=float, nargs=2, default=None,
                     metavar=("LOW", "HIGH"), help="MALA's acceptance band (default 0.45 0.7)")
     args = ap.parse_args()
     if args.mala_acceptance:
         SMCBelief.mala_acceptance = tuple(args.mala_acceptance)
+    if args.hmc_acceptance:
+        SMCBelief.hmc_acceptance = tuple(args.hmc_acceptance)
+    SMCBelief.hmc_steps, SMCBelief.hmc_step = args.hmc_steps, args.hmc_step
+    kernels = [k for k in ("rwm", "mala", "hmc") if k in args.kernels or k == "rwm"]
+    ks_of = {"rwm": args.rwm_moves, "mala": args.mala_moves, "hmc": args.hmc_moves}
     states = [captured_states(args.dim, u, args.rounds) for u in range(args.users)]
     print(f"d = {args.dim}, {args.users} users; per kernel and moves k: CPU ms of the phase, "
           "mean squared whitened jump, moved, corr(w0, wk) on the mean's direction / "
-          "the slowest principal direction, acceptance; means over users")
+          "the slowest principal direction, -ln c_worst per ms, acceptance; means over users")
     summary = []
     for r in args.rounds:
         told = [s[r].n_particles and len(s[r]._ordered) for s in states if r in s]
         print(f"\nround {r} (rankings told {told})")
         print(f"{'kernel':>6} {'k':>3} {'ms':>6} {'msjd':>6} {'msjd/ms':>7} {'moved':>5} "
-              f"{'c_mean':>6} {'c_worst':>7} {'acc':>5} {'scale':>5}")
+              f"{'c_mean':>6} {'c_worst':>7} {'decor/ms':>8} {'acc':>5} {'scale':>5}")
         per_move = {}
-        for kernel, ks in (("rwm", args.rwm_moves), ("mala", args.mala_moves)):
-            for k in ks:
+        for kernel in kernels:
+            for k in ks_of[kernel]:
                 rows = [phase(s[r], kernel, k, args.repeat) for s in states if r in s]
                 m = {key: float(np.mean([row[key] for row in rows])) for key in rows[0]}
                 per_move[kernel, k] = m
                 print(f"{kernel:>6} {k:>3} {m['ms']:6.2f} {m['msjd']:6.3f} "
                       f"{m['msjd'] / m['ms']:7.3f} {m['moved']:5.2f} {m['corr_mean']:6.3f} "
-                      f"{m['corr_worst']:7.3f} {m['accept']:5.2f} {m['scale']:5.2f}")
-        summary.append((r, *_per_move(per_move, "rwm", args.rwm_moves),
-                        *_per_move(per_move, "mala", args.mala_moves)))
+                      f"{m['corr_worst']:7.3f} {_decor(m):8.3f} {m['accept']:5.2f} "
+                      f"{m['scale']:5.2f}")
+        summary.append((r, {k: (*_per_move(per_move, k, ks_of[k]),
+                                _decor(per_move[k, max(ks_of[k])])) for k in kernels}))
     rng = np.random.default_rng(0)
     normals = min(_cpu(lambda: standard_normal32(rng, 1000 * args.dim)) for _ in range(200))
     print(f"\nper move (the phases' time and jump between the fewest and most moves): "
           f"CPU us, mean squared whitened jump; {1000 * args.dim} normals alone "
           f"(standard_normal32) {1e6 * normals:.0f} us")
-    print(f"{'round':>5} {'rwm us':>6} {'jump':>6} {'mala us':>7} {'jump':>6} "
-          f"{'jump x':>6} {'per ms x':>8}")
-    for r, rwm_us, rwm_jump, mala_us, mala_jump in summary:
-        print(f"{r:>5} {rwm_us:6.0f} {rwm_jump:6.3f} {mala_us:7.0f} {mala_jump:6.3f} "
-              f"{mala_jump / rwm_jump:6.2f} {mala_jump / mala_us / (rwm_jump / rwm_us):8.2f}")
+    head = f"{'round':>5} {'rwm us':>6} {'jump':>6}"
+    for k in kernels[1:]:
+        head += f" {k + ' us':>7} {'jump':>6} {'jump x':>6} {'per ms x':>8} {'decor x':>7}"
+    print(head)
+    for r, rows in summary:
+        rwm_us, rwm_jump, rwm_decor = rows["rwm"]
+        line = f"{r:>5} {rwm_us:6.0f} {rwm_jump:6.3f}"
+        for k in kernels[1:]:
+            us, jump, decor = rows[k]
+            line += (f" {us:7.0f} {jump:6.3f} {jump / rwm_jump:6.2f} "
+                     f"{jump / us / (rwm_jump / rwm_us):8.2f} {decor / rwm_decor:7.2f}")
+        print(line)
 
 
 def _cpu(f: Callable[[], object]) -> float:
     start = time.process_time()
     f()
     return time.process_time() - start
+
+
+def _decor(m: dict[str, float]) -> float:
+    """-ln of the start-to-end correlation on the slowest direction, per CPU ms."""
+    return float(-np.log(max(m["corr_worst"], 1e-6)) / m["ms"])
 
 
 def _per_move(rows: dict[tuple[str, int], dict[str, float]], kernel: str,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from rankapp.learning.choice import ranking_log_prob, top_choice_log_prob
-from rankapp.learning.hamiltonian import leapfrog
+from rankapp.learning.hamiltonian import MAX_REFLECTIONS, leapfrog
 from rankapp.learning.normals import standard_normal32
 from rankapp.learning.workspace import workspace, workspace32
 
@@ -439,6 +439,8 @@ class SMCBelief(_ParticleBelief):
     hmc_steps: int = 4
     hmc_step: float = 1.0
     hmc_acceptance: tuple[float, float] = (0.6, 0.85)
+    #: the most reflections in one drift (more: the trajectory is rejected)
+    hmc_reflections: int = MAX_REFLECTIONS
 
     def _move_hmc(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
                   root: np.ndarray, trajectories: int) -> float:
@@ -460,6 +462,7 @@ class SMCBelief(_ParticleBelief):
         grad_rel = (rel.astype(np.float64) @ cov).astype(dtype)  # forces C grad ll at once
         root_t = np.ascontiguousarray(root.T, dtype=dtype)
         whiten = np.ascontiguousarray(np.linalg.inv(root).T, dtype=dtype)
+        metric = cov.astype(dtype)
 
         def grad(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             return stored.loglik_grad(x, rel, grad_rel)
@@ -484,7 +487,8 @@ class SMCBelief(_ParticleBelief):
                 eps += dtype(0.8 * base * self.hmc_scale)
                 np.copyto(x, pos)
                 np.copyto(f, f_cur)
-                ll_new, stuck = leapfrog(x, q, f, eps, self.hmc_steps, grad, cov, new)
+                ll_new, stuck = leapfrog(x, q, f, eps, self.hmc_steps, grad, metric, new,
+                                         self.hmc_reflections)
                 np.subtract(ll_new, ll_cur, out=log_alpha)
                 log_alpha += kinetic
                 log_alpha -= _squared_norms(np.matmul(q, whiten, out=p)) * dtype(0.5)

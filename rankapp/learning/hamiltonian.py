@@ -19,68 +19,102 @@ from collections.abc import Callable
 
 import numpy as np
 
-#: the most reflections of one particle in one drift; a trajectory that would need more is
-#: rejected (the count is the same run backwards, so the rule keeps reversibility)
-MAX_REFLECTIONS = 50
+#: the most reflections of one particle in one drift (default); a trajectory that would
+#: need more is rejected: the count is the same run backwards, so the rule keeps
+#: reversibility (at d = 32 early on, about 1 % of the drifts of 0.5 whitened units need a
+#: third reflection, 0.4 % a fourth)
+MAX_REFLECTIONS = 3
 
 Gradient = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    vecdot = getattr(np, "vecdot", None)
+    return vecdot(a, b) if vecdot is not None else np.einsum("ij,ij->i", a, b)
+
+
+def _later_root(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The later root s >= 0 of |x + s q|^2 = 1, given a = |q|^2, b = x.q, c = |x|^2 - 1
+    (x inside the sphere or on it), in the form without cancellation for either sign of b."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # (the branch not taken)
+        root = np.sqrt(np.maximum(b * b - a * c, 0.0))
+        s = np.where(b > 0, -c / (np.abs(b) + root), (root - b) / np.maximum(a, 1e-30))
+    return np.maximum(s, 0.0, out=s)
+
+
 def reflect_drift(x: np.ndarray, q: np.ndarray, eps: np.ndarray, cov: np.ndarray,
-                  new: np.ndarray) -> np.ndarray:
+                  new: np.ndarray, max_reflections: int = MAX_REFLECTIONS) -> np.ndarray:
     """Move each row of ``x`` (in the unit ball) for time ``eps`` (n, 1) at velocity ``q``
     (both updated in place), reflecting ``q`` off the unit sphere, whose normal in the
-    metric ``cov`` is ``cov @ w``, at the exact crossing points (found in double
-    precision). ``new`` is an (n, d) scratch buffer. Returns the indices of the rows that
-    met more than :data:`MAX_REFLECTIONS` reflections (left where they got to)."""
-    np.multiply(q, eps, out=new)
-    new += x
-    out = np.flatnonzero(np.einsum("ij,ij->i", new, new) > 1.0)  # crossed the sphere
-    if not len(out):
-        np.copyto(x, new)
-        return out
-    xs, qs = x[out].astype(np.float64), q[out].astype(np.float64)
-    left = eps[out, 0].astype(np.float64)
-    np.copyto(x, new)
-    active = np.arange(len(out))
-    for _ in range(MAX_REFLECTIONS + 1):
-        xa, qa, la = xs[active], qs[active], left[active]
-        a = np.maximum(np.einsum("ij,ij->i", qa, qa), 1e-300)
-        b = np.einsum("ij,ij->i", xa, qa)
-        c = np.einsum("ij,ij->i", xa, xa) - 1.0
-        # the later root of |x + s q|^2 = 1 (x inside, or on the sphere after a reflection)
-        s = np.maximum((np.sqrt(np.maximum(b * b - a * c, 0.0)) - b) / a, 0.0)
+    metric ``cov`` is ``cov @ w``, at the exact crossing points, in ``x``'s precision.
+    ``new`` is an (n, d) scratch buffer. Returns the indices of the rows that would meet
+    more than ``max_reflections`` reflections (left at their last one: to be rejected).
+
+    Every row takes part in the first reflection (most rows cross the sphere in a drift
+    early on: gathering them would cost more than it saves); the few that reflect again
+    are gathered. Between reflections x.q and |x|^2 follow from the last ones: at a
+    crossing |x|^2 = 1, and a reflection negates x.q."""
+    left = eps[:, 0]
+    a, b = _dot(q, q), _dot(x, q)
+    s = _later_root(a, b, _dot(x, x) - 1.0)
+    hit = s < left
+    if not hit.any():
+        np.multiply(q, eps, out=new)
+        x += new
+        return np.flatnonzero(hit)
+    np.minimum(s, left, out=s)
+    np.multiply(q, s[:, None], out=new)
+    x += new
+    left = left - s
+    b += s * a  # x.q at the crossing, then negated by the reflection
+    np.matmul(x, cov, out=new)  # the normals C w (used where hit)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coef = np.where(hit, 2.0 * b / _dot(x, new), 0.0)
+    new *= coef[:, None].astype(new.dtype)
+    q -= new
+    b = np.negative(b)  # (only the rows hit matter from here)
+    # the rows reflected go on for their time left, reflecting again where they must
+    active = np.flatnonzero(hit)
+    xa, qa, la, ba = x[active], q[active], left[active], b[active]
+    stuck = active[:0]
+    for k in range(1, max_reflections + 1):
+        aa = _dot(qa, qa)
+        s = _later_root(aa, ba, np.zeros_like(ba))  # on the sphere
         hit = s < la
-        s = np.where(hit, s, la)
+        if k == max_reflections:  # these stay at their last reflection
+            stuck = active[hit]
+            s = np.where(hit, 0.0, la)
+            hit[:] = False
+        else:
+            s = np.where(hit, s, la)
         xa += s[:, None] * qa
-        la -= s
-        xh = xa[hit]
-        normal = xh @ cov
-        coef = 2.0 * np.einsum("ij,ij->i", qa[hit], xh) / np.einsum("ij,ij->i", xh, normal)
-        qa[hit] -= coef[:, None] * normal
-        xs[active], qs[active], left[active] = xa, qa, la
-        active = active[hit]
+        x[active], q[active] = xa, qa
+        active, xa, qa, la, ba = active[hit], xa[hit], qa[hit], la[hit] - s[hit], ba[hit]
         if not len(active):
             break
-    x[out], q[out] = xs, qs
-    return out[active]
+        ba += s[hit] * aa[hit]
+        normal = xa @ cov
+        with np.errstate(divide="ignore", invalid="ignore"):
+            qa -= (2.0 * ba / _dot(xa, normal))[:, None].astype(qa.dtype) * normal
+        np.negative(ba, out=ba)
+    return stuck
 
 
 def leapfrog(x: np.ndarray, q: np.ndarray, f: np.ndarray, eps: np.ndarray, steps: int,
              grad: Gradient, cov: np.ndarray, new: np.ndarray,
-             ) -> tuple[np.ndarray, np.ndarray]:
+             max_reflections: int = MAX_REFLECTIONS) -> tuple[np.ndarray, np.ndarray]:
     """``steps`` leapfrog steps of size ``eps`` (n, 1) from positions ``x`` with velocities
     ``q`` and forces ``f`` = C grad ll(x) (all three updated in place), every drift
     reflecting off the unit sphere (:func:`reflect_drift`). ``grad(x)`` returns ll(x) and
     the force at x. Returns ll at the end (``grad``'s buffer) and a mask of the rows that
-    met too many reflections."""
+    met more than ``max_reflections`` in a drift."""
     stuck = np.zeros(len(x), dtype=bool)
     half = eps * 0.5
     np.multiply(f, half, out=new)
     q += new
     ll = np.empty(0)
     for i in range(steps):
-        stuck[reflect_drift(x, q, eps, cov, new)] = True
+        stuck[reflect_drift(x, q, eps, cov, new, max_reflections)] = True
         ll, force = grad(x)
         np.copyto(f, force)
         np.multiply(f, eps if i < steps - 1 else half, out=new)  # two half kicks in one

@@ -39,7 +39,7 @@ def test_reflection_keeps_the_energy_and_the_ball() -> None:
     crossings = np.zeros(n, dtype=int)
     for _ in range(40):
         before = q.copy()
-        assert not len(reflect_drift(x, q, eps, cov, new))
+        assert not len(reflect_drift(x, q, eps, cov, new, max_reflections=100))
         crossings += np.any(q != before, axis=1)
         assert np.einsum("ij,ij->i", x, x).max() <= 1.0 + 1e-12
     assert crossings.min() >= 2  # every particle met the sphere, most many times
@@ -49,7 +49,7 @@ def test_reflection_keeps_the_energy_and_the_ball() -> None:
     x, q = x0.copy(), rng.standard_normal((n, d)) @ np.linalg.cholesky(cov).T
     e0 = energy(q, cov)
     for _ in range(10):
-        reflect_drift(x, q, eps, np.eye(d), new)
+        reflect_drift(x, q, eps, np.eye(d), new, max_reflections=100)
     assert np.abs(energy(q, cov) / e0 - 1).max() > 0.1
 
 
