@@ -3,7 +3,7 @@ Hamiltonian moves that reflect off the unit sphere).
 
     python benchmarks/mix_move_kernels.py [--dim 32] [--users 3] [--rounds 1 5 15 30]
         [--kernels rwm mala hmc] [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8]
-        [--hmc-moves 1 2 4] [--hmc-steps 4] [--hmc-step 1.0] [--repeat 3]
+        [--hmc-moves 1 2 4] [--hmc-steps 4] [--hmc-radial 1] [--hmc-step 1.0] [--repeat 3]
         [--mala-acceptance LOW HIGH] [--hmc-acceptance LOW HIGH]
 
 One BLAS thread. The belief states are those of real ``cmaes-ig`` sessions (argmax users,
@@ -14,8 +14,10 @@ over the users: the phase's least CPU time over ``--repeat`` runs (resampling an
 covariance included), the mean squared jump |L^-1 (w_k - w0)|^2 / d in the particles'
 whitened frame (L the Cholesky root of their covariance), the fraction of particles moved,
 and the correlation over particles of w0 and w_k projected on the posterior mean's
-direction and on the slowest principal direction (the largest correlation of the d), and
--ln of the latter per CPU ms ("decor/ms": for a chain whose correlation decays
+direction and on the slowest principal direction (the largest correlation of the d), the
+correlation of their norms |w0| and |wk| ("c_rad": a billiard in a ball keeps its
+distance of closest approach, so reflections alone barely change |w|), and -ln of the
+slowest direction's correlation per CPU ms ("decor/ms": for a chain whose correlation decays
 geometrically, the rate at which it forgets its start). Then per round the cost and jump of
 one move of each kernel (an HMC move is one trajectory of ``--hmc-steps`` leapfrog steps),
 each kernel's jump per CPU ms over the random walk's ("per ms x"), and each kernel's
@@ -67,18 +69,22 @@ def captured_states(dim: int, user: int, rounds: list[int]) -> dict[int, SMCBeli
     return states
 
 
-def _warmed_scale(state: SMCBelief, kernel: str, moves: int = 40) -> float:
-    """MALA's or HMC's step scale after a phase of ``moves`` moves from ``state`` (a session
-    carries its scale from round to round; the captured states are of random-walk
+#: the HMC settings of the run (``--hmc-steps``, ``--hmc-radial``), set on every copy
+_HMC: dict[str, int] = {}
+_SCALES = {"mala": ("mala_scale",), "hmc": ("hmc_scale", "radial_scale"), "rwm": ()}
+
+
+def _warmed_scales(state: SMCBelief, kernel: str, moves: int = 40) -> dict[str, float]:
+    """MALA's or HMC's step scales after a phase of ``moves`` moves from ``state`` (a
+    session carries them from round to round; the captured states are of random-walk
     sessions)."""
     b = copy.deepcopy(state)
     b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
     b.rng = np.random.default_rng(12345)
+    for name, value in _HMC.items():
+        setattr(b, name, value)
     b._resample_move()
-    return b.mala_scale if kernel == "mala" else b.hmc_scale
-
-
-_SCALE = {"mala": "mala_scale", "hmc": "hmc_scale", "rwm": "scale"}
+    return {name: getattr(b, name) for name in _SCALES[kernel]}
 
 
 def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, float]:
@@ -86,14 +92,13 @@ def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, f
     start = copy.deepcopy(state)
     picked = systematic_resample(start.weights, start.n_particles, copy.deepcopy(start.rng))
     w0 = start.particles[picked]
-    scale = _warmed_scale(state, kernel, 40 if kernel == "mala" else 10) \
-        if kernel != "rwm" else None
+    scales = _warmed_scales(state, kernel, 40 if kernel == "mala" else 10)
     best = np.inf
     for _ in range(repeat):
         b = copy.deepcopy(state)
         b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
-        if scale is not None:
-            setattr(b, _SCALE[kernel], scale)
+        for name, value in (scales | _HMC).items():
+            setattr(b, name, value)
         t0 = time.process_time()
         b._resample_move()
         best = min(best, time.process_time() - t0)
@@ -110,7 +115,9 @@ def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, f
             "moved": float(np.mean(np.any(wk != w0, axis=1))),
             "corr_mean": float(np.corrcoef(w0 @ mean_dir, wk @ mean_dir)[0, 1]),
             "corr_worst": float(np.max(corr)), "accept": b.last_acceptance,
-            "scale": getattr(b, _SCALE[kernel])}
+            "corr_radius": float(np.corrcoef(np.linalg.norm(w0, axis=1),
+                                             np.linalg.norm(wk, axis=1))[0, 1]),
+            "scale": getattr(b, (*_SCALES[kernel], "scale")[0])}
 
 
 def main() -> None:
@@ -121,8 +128,10 @@ def main() -> None:
     ap.add_argument("--rwm-moves", type=int, nargs="+", default=[2, 4, 8, 16, 29])
     ap.add_argument("--mala-moves", type=int, nargs="+", default=[1, 2, 4, 8])
     ap.add_argument("--hmc-moves", type=int, nargs="+", default=[1, 2, 4])
-    ap.add_argument("--hmc-steps", type=int, default=SMCBelief.hmc_steps,
+    ap.add_argument("--hmc-steps", type=int, default=4,
                     help="leapfrog steps per HMC trajectory")
+    ap.add_argument("--hmc-radial", type=int, default=1,
+                    help="radial Metropolis moves after each HMC trajectory")
     ap.add_argument("--hmc-step", type=float, default=SMCBelief.hmc_step,
                     help="HMC's base leapfrog step, times d^(-1/4)")
     ap.add_argument("--hmc-acceptance", type=float, nargs=2, default=None,
@@ -137,7 +146,8 @@ def main() -> None:
         SMCBelief.mala_acceptance = tuple(args.mala_acceptance)
     if args.hmc_acceptance:
         SMCBelief.hmc_acceptance = tuple(args.hmc_acceptance)
-    SMCBelief.hmc_steps, SMCBelief.hmc_step = args.hmc_steps, args.hmc_step
+    SMCBelief.hmc_step = args.hmc_step
+    _HMC.update(hmc_steps=args.hmc_steps, hmc_radial=args.hmc_radial)
     kernels = [k for k in ("rwm", "mala", "hmc") if k in args.kernels or k == "rwm"]
     ks_of = {"rwm": args.rwm_moves, "mala": args.mala_moves, "hmc": args.hmc_moves}
     states = [captured_states(args.dim, u, args.rounds) for u in range(args.users)]
@@ -149,7 +159,8 @@ def main() -> None:
         told = [s[r].n_particles and len(s[r]._ordered) for s in states if r in s]
         print(f"\nround {r} (rankings told {told})")
         print(f"{'kernel':>6} {'k':>3} {'ms':>6} {'msjd':>6} {'msjd/ms':>7} {'moved':>5} "
-              f"{'c_mean':>6} {'c_worst':>7} {'decor/ms':>8} {'acc':>5} {'scale':>5}")
+              f"{'c_mean':>6} {'c_worst':>7} {'c_rad':>5} {'decor/ms':>8} {'acc':>5} "
+              f"{'scale':>5}")
         per_move = {}
         for kernel in kernels:
             for k in ks_of[kernel]:
@@ -158,7 +169,8 @@ def main() -> None:
                 per_move[kernel, k] = m
                 print(f"{kernel:>6} {k:>3} {m['ms']:6.2f} {m['msjd']:6.3f} "
                       f"{m['msjd'] / m['ms']:7.3f} {m['moved']:5.2f} {m['corr_mean']:6.3f} "
-                      f"{m['corr_worst']:7.3f} {_decor(m):8.3f} {m['accept']:5.2f} "
+                      f"{m['corr_worst']:7.3f} {m['corr_radius']:5.2f} {_decor(m):8.3f} "
+                      f"{m['accept']:5.2f} "
                       f"{m['scale']:5.2f}")
         summary.append((r, {k: (*_per_move(per_move, k, ks_of[k]),
                                 _decor(per_move[k, max(ks_of[k])])) for k in kernels}))
@@ -197,6 +209,8 @@ def _per_move(rows: dict[tuple[str, int], dict[str, float]], kernel: str,
     """A kernel's CPU us and mean squared jump per move, between its fewest and most moves."""
     lo, hi = rows[kernel, min(ks)], rows[kernel, max(ks)]
     moves = max(ks) - min(ks)
+    if not moves:  # one phase length: its whole time and jump per move
+        return 1e3 * hi["ms"] / max(ks), hi["msjd"] / max(ks)
     return 1e3 * (hi["ms"] - lo["ms"]) / moves, (hi["msjd"] - lo["msjd"]) / moves
 
 

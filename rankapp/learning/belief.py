@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from rankapp.learning.choice import ranking_log_prob, top_choice_log_prob
@@ -188,16 +190,20 @@ class SMCBelief(_ParticleBelief):
     def __init__(self, dim: int, n_particles: int = 1000, beta: float = 10.0,
                  likelihood: str = "ranking", rng: np.random.Generator | None = None,
                  n_moves: int = 8, resample_below: float = 0.5, move_budget: int = 0,
-                 max_moves: int = 40, move_kernel: str = "rwm") -> None:
+                 max_moves: int = 40, move_kernel: str = "rwm", hmc_steps: int = 4,
+                 hmc_radial: int = 1) -> None:
         super().__init__(dim, n_particles, beta, likelihood, rng or np.random.default_rng())
         if move_kernel not in MOVE_KERNELS:
             raise ValueError(f"move_kernel must be one of {MOVE_KERNELS}, not {move_kernel!r}")
         self.move_kernel = move_kernel
+        self.hmc_steps, self.hmc_radial = int(hmc_steps), int(hmc_radial)
         #: MALA's step, relative to 1.65 d^(-1/6) (adapted toward 45-70 % acceptance)
         self.mala_scale = 1.0
         #: HMC's leapfrog step, relative to ``hmc_step`` d^(-1/4) (adapted toward
         #: ``hmc_acceptance``)
         self.hmc_scale = 1.0
+        #: the radial moves' step in log |w|, relative to 1.5 / d (adapted toward 30-60 %)
+        self.radial_scale = 1.0
         self.n_moves = int(n_moves)
         self.move_budget = int(move_budget)
         self.max_moves = int(max_moves)
@@ -434,9 +440,8 @@ class SMCBelief(_ParticleBelief):
         elif rate > self.mala_acceptance[1]:
             self.mala_scale *= 1.1
 
-    #: HMC: leapfrog steps per trajectory, the base step (times d^(-1/4), in the frame
-    #: whitened by the particles' covariance), the acceptance band its scale is adapted to
-    hmc_steps: int = 4
+    #: HMC: the base step (times d^(-1/4), in the frame whitened by the particles'
+    #: covariance), the acceptance band its scale is adapted to
     hmc_step: float = 1.0
     hmc_acceptance: tuple[float, float] = (0.6, 0.85)
     #: the most reflections in one drift (more: the trajectory is rejected)
@@ -503,9 +508,43 @@ class SMCBelief(_ParticleBelief):
                 rate = len(take) / n
                 accepted += rate
                 self._adapt_hmc(rate)
+                for _ in range(self.hmc_radial):
+                    self._radial_move(pos, ll_cur, f_cur, moved, grad, x, log_alpha)
         w[moved] = pos[moved]  # (the others keep their w exactly)
         ll[moved] = ll_cur[moved]
         return accepted
+
+    def _radial_move(self, pos: np.ndarray, ll: np.ndarray, force: np.ndarray,
+                     moved: np.ndarray, grad: Callable[[np.ndarray], tuple[np.ndarray,
+                                                                            np.ndarray]],
+                     prop: np.ndarray, log_alpha: np.ndarray) -> None:
+        """One Metropolis move of each particle ``pos`` along its ray, w -> lambda w with
+        log lambda ~ N(0, s^2): the map (w, u) -> (e^(s u) w, -u) is an involution of
+        Jacobian lambda^d, so alpha = lambda^d p(lambda w) / p(w) (0 outside the ball).
+        ``pos``, ``ll``, ``force`` (C grad ll) and ``moved`` are updated in place;
+        ``prop`` and ``log_alpha`` are scratch."""
+        n, d = pos.shape
+        dtype = pos.dtype.type
+        log_lam = self.rng.standard_normal(n, dtype=dtype)
+        log_lam *= dtype(1.5 / d * self.radial_scale)
+        lam = np.exp(log_lam)
+        np.multiply(pos, lam[:, None], out=prop)
+        inside = _squared_norms(pos) * (lam * lam) <= 1.0
+        ll_prop, f_prop = grad(prop)
+        np.subtract(ll_prop, ll, out=log_alpha)
+        log_alpha += dtype(d) * log_lam
+        log_u = self.rng.random(n, dtype=dtype)
+        log_u += dtype(1e-30)
+        take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & inside)
+        pos[take] = prop[take]
+        ll[take] = ll_prop[take]
+        force[take] = f_prop[take]
+        moved[take] = True
+        rate = len(take) / n
+        if rate < 0.3:
+            self.radial_scale *= 0.9
+        elif rate > 0.6:
+            self.radial_scale *= 1.1
 
     def _adapt_hmc(self, rate: float) -> None:
         """HMC's step toward ``hmc_acceptance``."""
@@ -690,11 +729,13 @@ class _StoredRankings:
 def make_belief(kind: str, dim: int, beta: float, rng: np.random.Generator, *,
                 n_particles: int, likelihood: str, n_moves: int = 8,
                 resample_below: float = 0.5, move_budget: int = 0,
-                move_kernel: str = "rwm") -> _ParticleBelief:
+                move_kernel: str = "rwm", hmc_steps: int = 4,
+                hmc_radial: int = 1) -> _ParticleBelief:
     """The belief named ``kind`` ("smc" or "importance")."""
     if kind == "smc":
         return SMCBelief(dim, n_particles, beta, likelihood, rng, n_moves, resample_below,
-                         move_budget, move_kernel=move_kernel)
+                         move_budget, move_kernel=move_kernel, hmc_steps=hmc_steps,
+                         hmc_radial=hmc_radial)
     if kind == "importance":
         return ImportanceBelief(dim, n_particles, beta, likelihood, rng)
     raise ValueError(f"belief must be 'smc' or 'importance', not {kind!r}")

@@ -65,7 +65,8 @@ class PreferenceLearner:
                                   np.random.default_rng(belief_seq),
                                   n_particles=cfg.n_particles, likelihood=cfg.likelihood,
                                   n_moves=cfg.n_moves, resample_below=cfg.resample_below,
-                                  move_budget=cfg.move_budget, move_kernel=cfg.move_kernel)
+                                  move_budget=cfg.move_budget, move_kernel=cfg.move_kernel,
+                                  hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial)
         cand = self.candidates
         ctx = SamplerContext(
             dim=self.dim, query_size=self.query_size, beta=self.beta, sigma0=self.sigma0,

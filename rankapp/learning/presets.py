@@ -29,8 +29,12 @@ class LearnerConfig:
     n_moves, move_budget: Metropolis moves after each resampling: at least ``n_moves``, and
         up to ``move_budget / (rounds + 10)`` (max 40): more while few rankings make moves
         cheap, so every round costs about the same as the last.
-    move_kernel: the SMC belief's moves: "rwm" (random-walk Metropolis) or "mala"
-        (Metropolis-adjusted Langevin, preconditioned by the particles' covariance).
+    move_kernel: the SMC belief's moves: "rwm" (random-walk Metropolis), "mala"
+        (Metropolis-adjusted Langevin, preconditioned by the particles' covariance) or "hmc"
+        (Hamiltonian trajectories that reflect off the unit sphere, as many per phase as
+        the random walk's moves: set ``n_moves`` / ``move_budget`` for fewer).
+    hmc_steps, hmc_radial: with "hmc", the leapfrog steps per trajectory and the radial
+        Metropolis moves (w -> lambda w) after each.
     n_candidates: D, the CMA-ES samples per query for cmaes-ig / cmaes-kmeans.
     ig_samples: M, belief samples that estimate information gain.
     ig_pool: cmaes-ig lets IG choose only among the ``ig_pool`` candidates the posterior
@@ -78,6 +82,8 @@ class LearnerConfig:
     move_budget: int = 320
     resample_below: float = 0.5
     move_kernel: str = "rwm"
+    hmc_steps: int = 4
+    hmc_radial: int = 1
     n_candidates: int = 200
     ig_samples: int = 256
     ig_pool: int | None = 30
