@@ -68,6 +68,18 @@ def test_reflection_at_the_exact_crossing_point() -> None:
     assert np.allclose(energy(q, cov), energy(w[None], cov))
 
 
+def test_a_drift_needing_too_many_reflections_is_reported_and_stays_in_the_ball() -> None:
+    """A chord of length 10 in the unit ball needs at least 4 reflections: with at most 3
+    the row is reported (its trajectory is rejected) and left on the sphere; others not."""
+    x = np.array([[0.0, 0.0], [0.0, 0.0]])
+    q = np.array([[1.0, 0.0], [0.0, 0.01]])
+    stuck = reflect_drift(x, q, np.array([[10.0], [10.0]]), np.eye(2), np.empty((2, 2)),
+                          max_reflections=3)
+    assert list(stuck) == [0]
+    assert np.isclose(np.linalg.norm(x[0]), 1.0) and np.allclose(x[1], [0.0, 0.1])
+    assert np.allclose(np.abs(q[0]), [1.0, 0.0])
+
+
 def test_trajectory_runs_back_with_negated_velocity() -> None:
     """Leapfrog steps with the likelihood's force and reflections, then the same number
     from the end with the velocity negated: back to the start (double precision)."""
@@ -100,14 +112,17 @@ def test_trajectory_runs_back_with_negated_velocity() -> None:
     assert np.allclose(x, x0, atol=1e-9) and np.allclose(q, -q0, atol=1e-9)
 
 
-@pytest.mark.parametrize(("beta", "queries", "single"), [(5.0, 4, True), (10.0, 8, True),
-                                                         (40.0, 6, False)])
-def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single: bool) -> None:
-    """From exact draws, 100 trajectories keep the particles' mean within 4 standard errors
-    of the exact posterior's and their sd within 5 % (reflecting at a drift's end point
-    instead of at the crossing moves the mean by 10-47 standard errors)."""
+@pytest.mark.parametrize(("beta", "queries", "single", "radial"),
+                         [(5.0, 4, True, 1), (10.0, 8, True, 1), (40.0, 6, False, 1),
+                          (10.0, 8, True, 0)])
+def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single: bool,
+                                               radial: int) -> None:
+    """From exact draws, 100 trajectories (each followed by ``radial`` radial moves) keep the
+    particles' mean within 4 standard errors of the exact posterior's and their sd within
+    5 % (reflecting at a drift's end point instead of at the crossing moves the mean by
+    10-47 standard errors, a radial move without its Jacobian lambda^d by 21-26)."""
     belief, stored, mean, sd = exact_posterior(beta, queries)
-    belief.move_kernel = "hmc"
+    belief.move_kernel, belief.hmc_radial = "hmc", radial
     assert stored.exact32 is single  # single precision, and double (wide utilities)
     start = belief.particles.copy()
     belief.n_moves = belief.max_moves = 100
@@ -123,7 +138,7 @@ def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single
 
 
 def test_option_reaches_the_belief_learns_at_d32_and_is_seeded() -> None:
-    options = parse_options(["move_kernel=hmc"])
+    options = parse_options(["move_kernel=hmc", "hmc_steps=3", "n_moves=1", "move_budget=0"])
     rng = np.random.default_rng(1)
     w_star = rng.standard_normal(32)
     w_star /= np.linalg.norm(w_star)
@@ -131,7 +146,9 @@ def test_option_reaches_the_belief_learns_at_d32_and_is_seeded() -> None:
     for _ in range(2):
         learner = PreferenceLearner(dim=32, sampler="cmaes-ig", query_size=4, seed=0,
                                     options=options)
-        assert isinstance(learner.belief, SMCBelief) and learner.belief.move_kernel == "hmc"
+        belief = learner.belief
+        assert isinstance(belief, SMCBelief) and belief.move_kernel == "hmc"
+        assert belief.hmc_steps == 3 and belief.hmc_radial == 1
         for _ in range(15):
             q = learner.ask()
             learner.tell([int(i) for i in np.argsort(-(q.features @ w_star))])
