@@ -185,6 +185,10 @@ class SMCBelief(_ParticleBelief):
     makes Metropolis-adjusted Langevin moves instead (:meth:`_move_mala`; random-walk ones
     where the stored queries' relative utilities leave exp's range): measured to mix less
     per CPU ms than the random walk at rounds 1-10 (docs/learning.md, "MALA moves").
+    ``move_kernel="hmc"`` makes Hamiltonian trajectories that reflect off the unit sphere
+    (:meth:`_move_hmc`), a phase making as many as it would random-walk moves: measured to
+    mix the linear directions 2-3x faster per CPU ms but |w| slower, and no cheaper per
+    phase (docs/learning.md, "Reflective Hamiltonian moves").
     """
 
     def __init__(self, dim: int, n_particles: int = 1000, beta: float = 10.0,

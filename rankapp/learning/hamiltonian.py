@@ -21,8 +21,8 @@ import numpy as np
 
 #: the most reflections of one particle in one drift (default); a trajectory that would
 #: need more is rejected: the count is the same run backwards, so the rule keeps
-#: reversibility (at d = 32 early on, about 1 % of the drifts of 0.5 whitened units need a
-#: third reflection, 0.4 % a fourth)
+#: reversibility (at d = 32, round 1: 1-4 % of the particles need a third reflection in a
+#: drift, 0.4-0.8 % a fourth)
 MAX_REFLECTIONS = 3
 
 Gradient = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
