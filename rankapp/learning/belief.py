@@ -523,8 +523,8 @@ class SMCBelief(_ParticleBelief):
                                                                             np.ndarray]],
                      prop: np.ndarray, log_alpha: np.ndarray) -> None:
         """One Metropolis move of each particle ``pos`` along its ray, w -> lambda w with
-        log lambda ~ N(0, s^2): the map (w, u) -> (e^(s u) w, -u) is an involution of
-        Jacobian lambda^d, so alpha = lambda^d p(lambda w) / p(w) (0 outside the ball).
+        log lambda ~ N(0, s^2): the map (w, u) -> (e^(s u) w, -u) is an involution that
+        scales volume by lambda^d, so alpha = lambda^d p(lambda w) / p(w) (0 outside the ball).
         ``pos``, ``ll``, ``force`` (C grad ll) and ``moved`` are updated in place;
         ``prop`` and ``log_alpha`` are scratch."""
         n, d = pos.shape
