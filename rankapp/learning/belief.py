@@ -200,6 +200,9 @@ class SMCBelief(_ParticleBelief):
         if move_kernel not in MOVE_KERNELS:
             raise ValueError(f"move_kernel must be one of {MOVE_KERNELS}, not {move_kernel!r}")
         self.move_kernel = move_kernel
+        if hmc_steps < 1 or hmc_radial < 0:
+            raise ValueError(f"hmc_steps must be >= 1 and hmc_radial >= 0, not {hmc_steps} "
+                             f"and {hmc_radial}")
         self.hmc_steps, self.hmc_radial = int(hmc_steps), int(hmc_radial)
         #: MALA's step, relative to 1.65 d^(-1/6) (adapted toward 45-70 % acceptance)
         self.mala_scale = 1.0

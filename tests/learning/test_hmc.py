@@ -158,3 +158,5 @@ def test_option_reaches_the_belief_learns_at_d32_and_is_seeded() -> None:
     m = learner.belief.mean()
     assert m @ w_star / np.linalg.norm(m) > 0.7  # (0.84 with the random-walk moves)
     assert np.array_equal(runs[0], runs[1])  # deterministic from the seed
+    with pytest.raises(ValueError, match="hmc_steps"):
+        PreferenceLearner(dim=4, options=parse_options(["move_kernel=hmc", "hmc_steps=0"]))
