@@ -11,7 +11,7 @@ from rankapp.learning import PreferenceLearner
 from rankapp.learning.belief import SMCBelief, uniform_ball
 from rankapp.learning.hamiltonian import leapfrog, reflect_drift
 from rankapp.learning.presets import parse_options
-from tests.learning.test_mala import exact_posterior, stored_rankings
+from tests.learning.test_mala import check_phase_keeps_posterior, exact_posterior, stored_rankings
 
 
 def anisotropic_cov(d: int, seed: int = 0) -> np.ndarray:
@@ -124,17 +124,7 @@ def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single
     belief, stored, mean, sd = exact_posterior(beta, queries)
     belief.move_kernel, belief.hmc_radial = "hmc", radial
     assert stored.exact32 is single  # single precision, and double (wide utilities)
-    start = belief.particles.copy()
-    belief.n_moves = belief.max_moves = 100
-    belief._resample_move()
-    assert 0.6 < belief.last_acceptance < 0.9
-    w = belief.particles
-    assert np.linalg.norm(w, axis=1).max() <= 1.0
-    assert np.mean(np.linalg.norm(w - start, axis=1) > 0) > 0.99  # the particles moved
-    se = sd / np.sqrt(len(w))
-    assert np.all(np.abs(w.mean(axis=0) - mean) < 4 * se)
-    assert np.allclose(w.std(axis=0), sd, rtol=0.05)
-    assert np.allclose(belief._ll, stored.loglik(w), atol=1e-3)  # the kept log-likelihoods
+    check_phase_keeps_posterior(belief, stored, mean, sd, (0.6, 0.9), 0.99)
 
 
 def test_option_reaches_the_belief_learns_at_d32_and_is_seeded() -> None:

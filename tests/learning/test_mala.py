@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rankapp.learning import PreferenceLearner
-from rankapp.learning.belief import SMCBelief, uniform_ball
+from rankapp.learning.belief import SMCBelief, _StoredRankings, uniform_ball
 from rankapp.learning.presets import LearnerConfig, parse_options
 
 
@@ -86,13 +86,22 @@ def test_kernel_leaves_the_posterior_invariant(beta: float, queries: int, single
     term moves the mean by 7-25 standard errors, a missing ball rejection by hundreds)."""
     belief, stored, mean, sd = exact_posterior(beta, queries)
     assert stored.exact32 is single  # single precision, and double (wide utilities)
+    check_phase_keeps_posterior(belief, stored, mean, sd, (0.4, 0.75), 0.95)
+
+
+def check_phase_keeps_posterior(belief: SMCBelief, stored: _StoredRankings, mean: np.ndarray,
+                                sd: np.ndarray, acceptance: tuple[float, float],
+                                moved: float) -> None:
+    """A phase of 100 moves from exact draws: acceptance within ``acceptance``, more than
+    ``moved`` of the particles moved, all in the ball, mean within 4 standard errors of the
+    exact posterior's, sd within 5 %, and the kept log-likelihoods right."""
     start = belief.particles.copy()
     belief.n_moves = belief.max_moves = 100
     belief._resample_move()
-    assert 0.4 < belief.last_acceptance < 0.75
+    assert acceptance[0] < belief.last_acceptance < acceptance[1]
     w = belief.particles
     assert np.linalg.norm(w, axis=1).max() <= 1.0
-    assert np.mean(np.linalg.norm(w - start, axis=1) > 0) > 0.95  # the particles moved
+    assert np.mean(np.linalg.norm(w - start, axis=1) > 0) > moved  # the particles moved
     se = sd / np.sqrt(len(w))
     assert np.all(np.abs(w.mean(axis=0) - mean) < 4 * se)
     assert np.allclose(w.std(axis=0), sd, rtol=0.05)
