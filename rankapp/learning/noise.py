@@ -26,6 +26,17 @@ SCALES: np.ndarray = np.logspace(-1.0, 2.0, 31)
 _FLOOR = np.float32(-80.0)
 
 
+def _distinct(codes: list[int]) -> tuple[list[int], list[int]]:
+    """As ``np.unique(codes, return_index=True, return_inverse=True)[1:]`` for a few small
+    integers: the first place of each distinct code (in the codes' order) and each code's
+    position among them."""
+    first: dict[int, int] = {}
+    for i, c in enumerate(codes):
+        first.setdefault(c, i)
+    rank = {c: j for j, c in enumerate(sorted(first))}
+    return [first[c] for c in sorted(first)], [rank[c] for c in codes]
+
+
 class RationalityEstimate:
     """Posterior of the utility scale ``s`` from how well the learner predicted each ranking.
 
@@ -65,13 +76,13 @@ class RationalityEstimate:
             # the K rankings are few distinct ones: each is scored once, then each user's
             # (found by their base-n codes, which sort as the rows do: np.unique(axis=0)
             # sorts a structured copy, several times slower)
-            codes = order @ (len(x) ** np.arange(order.shape[1] - 1, -1, -1))
-            _, first, which = np.unique(codes, return_index=True, return_inverse=True)
+            codes = (order @ (len(x) ** np.arange(order.shape[1] - 1, -1, -1))).tolist()
+            first, which = _distinct(codes)
             # the user's ranking and the distinct ones in one batch: (S, 1 + distinct)
             scored = self._log_predictive(np.concatenate([ordered[None], x[order[first]]]),
                                           directions)
             self._predictive.append(scored[:, 0].copy())
-            self._reference.append(scored[:, 1 + which.reshape(-1)].mean(axis=1))
+            self._reference.append(scored[:, 1 + np.array(which)].mean(axis=1))
         self._rounds += 1
         if self.window > 0:  # log_posterior reads only the last window
             for kept in (self._predictive, self._reference):
@@ -90,7 +101,7 @@ class RationalityEstimate:
         x = np.asarray(ordered, float)
         n = x.shape[-2]
         rewards = x.reshape(-1, x.shape[-1]) @ np.atleast_2d(directions).T  # one product
-        rewards = np.moveaxis(rewards.reshape(*x.shape[:-1], -1), -2, 0)  # (n, ..., M)
+        rewards = rewards.reshape(*x.shape[:-1], -1).swapaxes(-2, 0)  # (n, ..., M), a view
         shape = rewards.shape[1:]
         top = rewards[n - 1].copy()  # the rewards' suffix maximum
         lin = np.zeros(shape)  # sum_k (r_k - max_{j >= k} r_j), <= 0
@@ -106,9 +117,16 @@ class RationalityEstimate:
         full = (len(self.scales), *shape)
         suffix, product = workspace32("noise_suffix", *full), workspace32("noise_product", *full)
         e, blend = workspace32("noise_exp", *full), workspace32("noise_blend", *full)
-        suffix.fill(1.0)  # S_{n-1} = 1
-        product.fill(1.0)
-        for gap, is_top in zip(gaps, new_top, strict=True):
+        # S_{n-1} = 1, so S_{n-2} = 1 + e whichever item is the larger (the blend below
+        # gives exactly that: 1 e = e, and (e + 1) - (1 + e) = 0), and the product is S_{n-2}
+        if gaps:
+            np.exp(np.multiply(s, gaps[0], out=e), out=e)
+            np.add(e, 1.0, out=suffix)
+            np.copyto(product, suffix)
+        else:  # one item: p = 1
+            suffix.fill(1.0)
+            product.fill(1.0)
+        for gap, is_top in zip(gaps[1:], new_top[1:], strict=True):
             np.exp(np.multiply(s, gap, out=e), out=e)  # exp(-s |u_k - M_{k+1}|)
             # S_k = 1 + S_{k+1} e where item k is the new maximum, else S_{k+1} + e: both,
             # then a blend by the 0/1 mask (a masked copy costs 5x more here)

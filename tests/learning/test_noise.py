@@ -190,3 +190,34 @@ def test_inconsistency_probability_is_high_only_for_a_noisy_user() -> None:
         noisy.append(bad.inconsistency_probability())
     assert max(consistent) < 0.8 and np.mean(consistent) < 0.5
     assert min(noisy) > 0.99
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_the_predictive_of_short_queries_matches_the_plackett_luce_formula(n: int) -> None:
+    """The recursion starts at S_{n-2} = 1 + e (no blend): queries of two items take only
+    that step, a single item none (p = 1)."""
+    from rankapp.learning.choice import ranking_log_prob
+
+    rng = np.random.default_rng(n)
+    est = RationalityEstimate()
+    directions = rng.standard_normal((32, 5))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    x = rng.uniform(-1, 1, (3, n, 5))
+    got = est._log_predictive(x, directions)
+    u = est.scales[:, None, None, None] * np.einsum("knd,md->knm", x, directions)[None]
+    ll = ranking_log_prob(u, axis=2)
+    top = ll.max(axis=-1, keepdims=True)
+    want = np.log(np.exp(ll - top).mean(axis=-1)) + top[..., 0]
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
+    if n == 1:
+        np.testing.assert_array_equal(got, 0.0)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_distinct_codes_are_found_as_numpy_unique_finds_them(seed: int) -> None:
+    from rankapp.learning.noise import _distinct
+
+    codes = np.random.default_rng(seed).integers(0, 6, size=16)
+    _, first, which = np.unique(codes, return_index=True, return_inverse=True)
+    got_first, got_which = _distinct(codes.tolist())
+    assert got_first == first.tolist() and got_which == which.tolist()
