@@ -93,6 +93,14 @@ def _ranking_algebra_stacked(k: int, dtype: type) -> tuple[np.ndarray, np.ndarra
     return mask.astype(dtype), np.concatenate([a, -b], axis=1).astype(dtype)
 
 
+@lru_cache(maxsize=16)
+def _equal_weights(m: int, dtype: type) -> np.ndarray:
+    """``np.full(m, 1 / m, dtype)``, read-only, made once per size."""
+    weights = np.full(m, 1.0 / m, dtype=dtype)
+    weights.setflags(write=False)
+    return weights
+
+
 def _ig_from_utilities(u: np.ndarray, weights: np.ndarray | None) -> np.ndarray:
     """IG for utilities ``u`` of shape (k, B, M): B queries of k items, M samples of w."""
     logp = _rankings_logp(u)  # (k!, B, M)
@@ -100,10 +108,9 @@ def _ig_from_utilities(u: np.ndarray, weights: np.ndarray | None) -> np.ndarray:
     dtype = logp.dtype.type
     p = np.exp(logp, out=workspace("ig_p", r, nb, nm, dtype=dtype))
     logp *= p
-    if weights is None:  # means over the samples as matrix-vector products (fast)
-        weights = np.full(nm, 1.0 / nm, dtype=dtype)
-    else:
-        weights = np.asarray(weights, dtype=dtype)
+    # means over the samples as matrix-vector products (fast)
+    weights = (_equal_weights(nm, dtype) if weights is None
+               else np.asarray(weights, dtype=dtype))
     marginal = (p.reshape(-1, nm) @ weights).reshape(r, nb)
     conditional = -(logp.reshape(-1, nm) @ weights).reshape(r, nb).sum(axis=0)
     return _entropy(marginal, axis=0) - conditional
@@ -150,8 +157,10 @@ def select_exhaustive(pool: np.ndarray, k: int, samples: np.ndarray, beta: float
 def select_greedy(pool: np.ndarray, k: int, samples: np.ndarray, beta: float) -> np.ndarray:
     """Greedy IG subset: start from the item whose reward varies most over the samples, then
     repeatedly add the item that gives the growing set the highest IG."""
-    u = beta * (np.asarray(pool, float) @ np.asarray(samples, float).T)  # (P, M)
-    chosen = [int(np.argmax(u.std(axis=1)))]
+    u = np.asarray(pool, float) @ np.asarray(samples, float).T  # (P, M)
+    if beta != 1.0:  # (times 1 is exact: cmaes-ig scores beta * w draws at rationality 1)
+        u *= beta
+    chosen = [int(np.argmax(_row_std(u)))]
     u32 = u.astype(np.float32)  # single precision: ample to rank candidates, twice as fast
     free = np.ones(len(pool), dtype=bool)
     while len(chosen) < k:
@@ -166,6 +175,19 @@ def select_greedy(pool: np.ndarray, k: int, samples: np.ndarray, beta: float) ->
                                 None)
         chosen.append(int(rest[int(np.argmax(ig))]))
     return np.array(chosen, dtype=np.intp)
+
+
+def _row_std(u: np.ndarray) -> np.ndarray:
+    """``u.std(axis=1)`` (P, M) -> (P,) by the very ufunc calls numpy's ``_var`` makes (the
+    same values, bit for bit), without its Python layers."""
+    count = u.shape[1]
+    mean = np.add.reduce(u, axis=1, keepdims=True)
+    np.true_divide(mean, count, out=mean)
+    dev = np.subtract(u, mean)
+    np.square(dev, out=dev)
+    var = np.add.reduce(dev, axis=1)
+    np.true_divide(var, count, out=var)
+    return np.sqrt(var, out=var)
 
 
 def select_medoids(pool: np.ndarray, k: int, rng: np.random.Generator,

@@ -110,3 +110,13 @@ def test_searches_return_distinct_indices_and_rank_as_expected() -> None:
     assert sorted(select("exhaustive", pool[:3], 3, w, 10.0, rng).tolist()) == [0, 1, 2]
     with pytest.raises(ValueError, match="search must be"):
         select("best", pool, 3, w, 10.0, rng)
+
+
+def test_row_std_equals_numpys_bit_for_bit() -> None:
+    """The greedy search's first item is the argmax of this spread: it must be numpy's."""
+    from rankapp.learning.infogain import _row_std
+
+    rng = np.random.default_rng(5)
+    for shape in [(30, 256), (7, 3), (1, 1000)]:
+        u = rng.standard_normal(shape) * 10.0 ** rng.uniform(-3, 3)
+        np.testing.assert_array_equal(_row_std(u), u.std(axis=1))
