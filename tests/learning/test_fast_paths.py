@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from rankapp.learning.belief import _StoredRankings, uniform_ball
 from rankapp.learning.nearest import first_distinct
 from rankapp.learning.normals import standard_normal32
-from rankapp.learning.samplers.cmaes import CMAState
+from rankapp.learning.samplers.cmaes import CMAState, _BoxDraws
 from rankapp.learning.samplers.cmaes_kmeans import kmeans
 
 
@@ -79,6 +79,35 @@ def test_redraws_keep_the_law_of_redrawing_each_sample_in_turn() -> None:
     clipped = np.mean(np.any(np.abs(x) == 1.0, axis=2))  # kept outside, then clipped
     expected = (1 - rate) * (1 - rate) ** 2  # outside at first, and all 2 tries outside
     assert clipped == pytest.approx(expected, rel=0.15)
+
+
+def _inside_reference(draws: _BoxDraws, rng: np.random.Generator, k: int
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """The staged box test with every stage's normals copied before use."""
+    alive, z = np.arange(k), np.empty((k, 0), dtype=np.float32)
+    for lower_t, mean in draws._blocks:
+        new = standard_normal32(rng, len(alive) * len(mean)).reshape(len(alive), -1).copy()
+        z = np.concatenate([z, new], axis=1)
+        ok = np.abs(z @ lower_t + mean).max(axis=1) <= 1.0
+        alive, z = alive[ok], z[ok]
+    rows = np.empty((len(alive), len(draws.mean)))
+    rows[:, draws.order] = z.astype(float) @ draws.lower.T + draws.mean
+    return alive, rows
+
+
+@pytest.mark.parametrize(("sigma", "k"), [(0.3, 200), (0.25, 20), (0.6, 500)])
+def test_staged_box_draws_keep_their_normals_across_stages(sigma: float, k: int) -> None:
+    """The first stage reads the normals' reused buffer in place: the next stage's draws
+    into it must not reach the survivors (same draws, same rows as copying them)."""
+    state = CMAState(32, sigma, 4, np.random.default_rng(8), x0=np.full(32, 0.4))
+    state.sample(1)  # pycma's eigendecomposition up to date
+    fast, plain = np.random.default_rng(9), np.random.default_rng(9)
+    draws = _BoxDraws(state.es, 1.0, fast)
+    got = draws.inside(k)
+    want = _inside_reference(draws, plain, k)
+    assert 0 < len(want[0]) < k  # some draws survive every stage, some leave
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
 
 
 def _kmeans_reference(x: np.ndarray, k: int, rng: np.random.Generator,

@@ -139,7 +139,8 @@ class CMAState:
         to what the first draws' inside rate says is needed."""
         x = self.sample(n, spread)
         if box == "resample":
-            out = np.flatnonzero(np.any(np.abs(x) > 1.0, axis=1))
+            outside = np.abs(x) > 1.0  # rows with any coordinate outside (a bool product:
+            out = np.flatnonzero(outside @ np.ones(x.shape[1], dtype=bool))  # np.any's 1.4x)
             if len(out):
                 per_sample = min(tries, max(1, budget // max(n, 1)))
                 rate = (n - len(out) + 1) / (n + 2)  # inside, estimated from the first draws
@@ -212,13 +213,16 @@ class _BoxDraws:
         self.rng = rng
         mean = np.asarray(es.mean, dtype=float)
         root = (es.sm.B * es.sm.D) * (spread * es.sigma)
-        root *= np.broadcast_to(np.asarray(es.sigma_vec.scaling, dtype=float), mean.shape)[:, None]
+        scaling = np.asarray(es.sigma_vec.scaling, dtype=float)
+        if scaling.ndim or scaling != 1.0:  # (pycma's default scaling is 1: times 1 is exact)
+            root *= np.broadcast_to(scaling, mean.shape)[:, None]
         cov = root @ root.T
         sd = np.sqrt(np.diag(cov))
         self.order = np.argsort(-(np.abs(mean) - 1.0) / sd, kind="stable")
         d = len(mean)
         try:
-            self.lower = np.linalg.cholesky(cov[np.ix_(self.order, self.order)])
+            permuted = np.take(np.take(cov, self.order, axis=0), self.order, axis=1)
+            self.lower = np.linalg.cholesky(permuted)
             self.stages = [s for s in self.STAGES if s < d] + [d]
         except np.linalg.LinAlgError:  # not positive definite in floating point: one stage
             self.order, self.lower, self.stages = np.arange(d), root, [d]
@@ -231,11 +235,13 @@ class _BoxDraws:
     def inside(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Of ``k`` draws, the indices of those inside the box and those draws (float)."""
         alive = np.arange(k)
-        z = np.empty((k, 0), dtype=np.float32)
+        z = None
         for lower_t, mean in self._blocks:
             width = len(mean)
-            new = standard_normal32(self.rng, len(alive) * width)
-            z = np.concatenate([z, new.reshape(len(alive), width)], axis=1)
+            new = standard_normal32(self.rng, len(alive) * width).reshape(len(alive), width)
+            # (the first stage reads the normals' workspace buffer in place: z[ok] below
+            # copies the survivors before the next stage draws into it again)
+            z = new if z is None else np.concatenate([z, new], axis=1)
             x = z @ lower_t
             x += mean
             np.abs(x, out=x)
