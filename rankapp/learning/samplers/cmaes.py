@@ -180,11 +180,12 @@ class CMAState:
 
     def tell(self, features: np.ndarray, ranking: np.ndarray) -> None:
         """Tell the shown points with fitness = position in the ranking (0 = best)."""
-        fitness = np.empty(len(ranking))
-        fitness[np.asarray(ranking, dtype=np.intp)] = np.arange(len(ranking))
+        fitness = [0.0] * len(ranking)
+        for position, row in enumerate(np.asarray(ranking, dtype=np.intp).tolist()):
+            fitness[row] = float(position)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            self.es.tell(list(np.asarray(features, float)), [float(f) for f in fitness])
+            self.es.tell(list(np.asarray(features, float)), fitness)
         self._asked = False
 
     @property

@@ -97,7 +97,9 @@ class CMAESIGSampler(CMASampler):
         cfg = ctx.config
         if self.adaptive:
             w = ctx.belief.sample(cfg.noise_samples + cfg.noise_reference, ctx.rng)
-            self._draws = w / np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-12)
+            # unit rows: np.linalg.norm's own sqrt(add.reduce(w * w)), without its layers
+            norm = np.sqrt(np.add.reduce(w * w, axis=1, keepdims=True))
+            self._draws = w / np.maximum(norm, 1e-12, out=norm)
         self.spread = self.pool_spread()
         samples = self.cma.sample_in_box(cfg.n_candidates, cfg.box, budget=cfg.box_budget,
                                          spread=self.spread)
