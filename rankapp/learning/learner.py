@@ -68,11 +68,13 @@ class PreferenceLearner:
                                   move_budget=cfg.move_budget, move_kernel=cfg.move_kernel,
                                   hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial)
         cand = self.candidates
+        cand_sq = None if cand is None else np.einsum("ij,ij->i", cand, cand)
+        if cand_sq is not None:
+            cand_sq.setflags(write=False)  # as the candidates: never changed
         ctx = SamplerContext(
             dim=self.dim, query_size=self.query_size, beta=self.beta, sigma0=self.sigma0,
             rng=np.random.default_rng(sampler_seq), belief=self.belief, config=cfg,
-            candidates=cand,
-            cand_sq=None if cand is None else np.einsum("ij,ij->i", cand, cand))
+            candidates=cand, cand_sq=cand_sq)
         self.sampler = SAMPLER_CLASSES[sampler](ctx)
         self._pending: Query | None = None
         self.rounds = 0

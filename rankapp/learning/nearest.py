@@ -37,11 +37,36 @@ def nearest(points: np.ndarray, candidates: np.ndarray,
     product, in single precision (twice as fast; it decides only near-ties), and one pass
     over the (P, N) scores."""
     p = np.asarray(points, dtype=np.float32)
+    c, half = _single(candidates, cand_sq)
+    score = np.matmul(p, c.T, out=workspace("scores", len(p), len(c), dtype=np.float32))
+    score -= half
+    return np.argmax(score, axis=1)
+
+
+#: the last read-only candidate set's single-precision copy: (candidates, cand_sq, copy,
+#: half squared norms)
+_SINGLE: list[tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]] = []
+
+
+def _single(candidates: np.ndarray, cand_sq: np.ndarray | None
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """``candidates`` in single precision and their |c|^2 / 2 (from ``cand_sq`` if given),
+    made once for a read-only candidate set (a learner's never changes; a copy of 1500 x 32
+    rows each round cost 15-40 us, page faults included), afresh for a writable one."""
+    kept = _SINGLE[0] if _SINGLE else None
+    if kept is not None and kept[0] is candidates and kept[1] is cand_sq:
+        return kept[2], kept[3]
     c = np.asarray(candidates, dtype=np.float32)
     cs = np.einsum("ij,ij->i", c, c) if cand_sq is None else cand_sq
-    score = np.matmul(p, c.T, out=workspace("scores", len(p), len(c), dtype=np.float32))
-    score -= (0.5 * cs).astype(np.float32)
-    return np.argmax(score, axis=1)
+    half = (0.5 * cs).astype(np.float32)
+    if _frozen(candidates) and (cand_sq is None or _frozen(cand_sq)):
+        _SINGLE[:] = [(candidates, cand_sq, c, half)]
+    return c, half
+
+
+def _frozen(a: object) -> bool:
+    """A read-only array that owns its data (no view of a writable one): it cannot change."""
+    return isinstance(a, np.ndarray) and not a.flags.writeable and a.flags.owndata
 
 
 def nearest_distinct(points: np.ndarray, candidates: np.ndarray,

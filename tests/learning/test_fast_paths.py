@@ -152,3 +152,29 @@ def test_kmeans_equals_its_plain_reference(n: int, d: int, k: int, repeats: int,
     fast_rng, ref_rng = np.random.default_rng(seed + 1), np.random.default_rng(seed + 1)
     assert np.array_equal(kmeans(x, k, fast_rng), _kmeans_reference(x, k, ref_rng))
     assert fast_rng.bit_generator.state == ref_rng.bit_generator.state
+
+
+def test_nearest_keeps_single_precision_candidates_only_for_a_set_that_cannot_change() -> None:
+    """A learner's read-only candidates are converted once; a writable set changed in place
+    (or a read-only view of it) is read afresh at every call."""
+    from rankapp.learning import nearest as nearest_module
+    from rankapp.learning.nearest import nearest
+
+    rng = np.random.default_rng(4)
+    points = rng.uniform(-1, 1, (20, 5))
+    frozen = rng.uniform(-1, 1, (300, 5))
+    frozen.setflags(write=False)
+    first = nearest(points, frozen)
+    assert nearest_module._SINGLE and nearest_module._SINGLE[0][0] is frozen
+    np.testing.assert_array_equal(nearest(points, frozen), first)
+    writable = frozen.copy()
+    view = writable.view()
+    view.setflags(write=False)
+    for cands in (writable, view):
+        before = nearest(points, cands)
+        np.testing.assert_array_equal(before, first)
+        writable[before[0]] += 10.0  # the first point's nearest row moves far away
+        assert nearest(points, cands)[0] != before[0]
+        writable[before[0]] -= 10.0
+    brute = np.argmin(((points[:, None] - frozen[None]) ** 2).sum(-1), axis=1)
+    np.testing.assert_array_equal(first, brute)
