@@ -150,27 +150,39 @@ class RationalityEstimate:
     def rounds(self) -> int:
         return self._rounds
 
+    def _kept(self) -> tuple[dict[bool, float], dict[bool, np.ndarray]]:
+        """The scales and log posteriors read from the told rankings, kept until the next
+        one (a cmaes-ig round reads the scales four times and the posteriors up to four)."""
+        stamp = (self._rounds, len(self._predictive), len(self._reference), self.window)
+        cached = self.__dict__.get("_scale_cache")
+        if cached is None or len(cached) != 3 or cached[0] != stamp:  # (3: older pickles)
+            cached = self._scale_cache = (stamp, {}, {})
+        return cached[1], cached[2]
+
     def log_posterior(self, reference: bool = False) -> np.ndarray:
         """Normalised log posterior over :attr:`scales` (log-uniform prior); ``reference``:
-        the one the reference users' rankings give."""
-        recent = (self._reference if reference else self._predictive)[-self.window:]
-        if not recent:
-            return np.full(len(self.scales), -np.log(len(self.scales)))
-        lp = np.stack(recent, axis=1).sum(axis=1)  # (S, T) summed over the recent rankings
-        return lp - (lp.max() + np.log(np.exp(lp - lp.max()).sum()))
+        the one the reference users' rankings give. Read-only (kept until the next
+        ranking)."""
+        kept = self._kept()[1]
+        if reference not in kept:
+            recent = (self._reference if reference else self._predictive)[-self.window:]
+            if not recent:
+                lp = np.full(len(self.scales), -np.log(len(self.scales)))
+            else:
+                lp = np.stack(recent, axis=1).sum(axis=1)  # (S, T) summed over the rankings
+                top = lp.max()
+                lp = lp - (top + np.log(np.exp(lp - top).sum()))
+            lp.setflags(write=False)
+            kept[reference] = lp
+        return kept[reference]
 
     def scale(self, reference: bool = False) -> float:
         """Posterior geometric mean of ``s`` (the grid's centre, 3.2, before any ranking)."""
-        # kept until the next ranking: a cmaes-ig round reads it four times
-        stamp = (self._rounds, len(self._predictive), len(self._reference), self.window)
-        cached = self.__dict__.get("_scale_cache")
-        if cached is None or cached[0] != stamp:
-            cached = self._scale_cache = (stamp, {})
-        values: dict[bool, float] = cached[1]
-        if reference not in values:
+        kept = self._kept()[0]
+        if reference not in kept:
             p = np.exp(self.log_posterior(reference))
-            values[reference] = float(np.exp(p @ np.log(self.scales)))
-        return values[reference]
+            kept[reference] = float(np.exp(p @ np.log(self.scales)))
+        return kept[reference]
 
     def inconsistency_probability(self) -> float:
         """P(s < s_ref): the posterior probability that the user ranks less consistently than

@@ -221,3 +221,20 @@ def test_distinct_codes_are_found_as_numpy_unique_finds_them(seed: int) -> None:
     _, first, which = np.unique(codes, return_index=True, return_inverse=True)
     got_first, got_which = _distinct(codes.tolist())
     assert got_first == first.tolist() and got_which == which.tolist()
+
+
+def test_the_posteriors_are_kept_until_the_next_ranking_only() -> None:
+    rng = np.random.default_rng(6)
+    w = np.array([1.0, 0.0, 0.0])
+    est = RationalityEstimate(window=5)
+    x = rng.uniform(-1, 1, (4, 3))
+    est.observe(x, np.argsort(-(x @ w)), w[None, :], w[None, :])
+    first = est.log_posterior()
+    assert est.log_posterior() is first and not first.flags.writeable
+    x = rng.uniform(-1, 1, (4, 3))
+    est.observe(x, rng.permutation(4), w[None, :], w[None, :])  # a new ranking: read anew
+    fresh = RationalityEstimate(window=5)
+    fresh._predictive, fresh._reference = list(est._predictive), list(est._reference)
+    fresh._rounds = est.rounds
+    np.testing.assert_array_equal(est.log_posterior(), fresh.log_posterior())
+    assert est.log_posterior() is not first
