@@ -423,19 +423,28 @@ class SMCBelief(_ParticleBelief):
                 back -= z  # the reverse move's normal z'
                 np.subtract(ll_prop, ll_cur, out=log_alpha)
                 log_alpha += (_squared_norms(z) - _squared_norms(back)) / 2
-                log_u = self.rng.random(n, dtype=dtype)
-                log_u += dtype(1e-30)
-                take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & inside)
-                pos[take] = prop[take]
-                ll_cur[take] = ll_prop[take]
-                g_cur[take] = g_prop[take]
-                moved[take] = True
-                rate = len(take) / n
+                rate = self._metropolis(log_alpha, inside, moved, (pos, prop),
+                                        (ll_cur, ll_prop), (g_cur, g_prop))
                 accepted += rate
                 self._adapt_mala(rate)
         w[moved] = pos[moved] @ root_t  # (the others keep their w exactly)
         ll[moved] = ll_cur[moved]
         return accepted
+
+    def _metropolis(self, log_alpha: np.ndarray, allowed: np.ndarray, moved: np.ndarray,
+                    *rows: tuple[np.ndarray, np.ndarray]) -> float:
+        """The gradient kernels' Metropolis step: each particle where ``allowed`` is accepted
+        with probability min(1, e^log_alpha); for every accepted one, row i of each
+        ``(current, proposed)`` pair is copied into the current array and ``moved`` is set.
+        Returns the acceptance rate."""
+        dtype = log_alpha.dtype.type
+        log_u = self.rng.random(len(log_alpha), dtype=dtype)
+        log_u += dtype(1e-30)
+        take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & allowed)
+        for current, proposed in rows:
+            current[take] = proposed[take]
+        moved[take] = True
+        return len(take) / len(log_alpha)
 
     #: the acceptance rates MALA's step is adapted toward
     mala_acceptance: tuple[float, float] = (0.45, 0.7)
@@ -505,14 +514,8 @@ class SMCBelief(_ParticleBelief):
                 log_alpha += kinetic
                 log_alpha -= _squared_norms(np.matmul(q, whiten, out=p)) * dtype(0.5)
                 ok = (_squared_norms(x) <= 1.0) & ~stuck  # (rounding can leave the ball)
-                log_u = self.rng.random(n, dtype=dtype)
-                log_u += dtype(1e-30)
-                take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & ok)
-                pos[take] = x[take]
-                ll_cur[take] = ll_new[take]
-                f_cur[take] = f[take]
-                moved[take] = True
-                rate = len(take) / n
+                rate = self._metropolis(log_alpha, ok, moved, (pos, x), (ll_cur, ll_new),
+                                        (f_cur, f))
                 accepted += rate
                 self._adapt_hmc(rate)
                 for _ in range(self.hmc_radial):
@@ -540,14 +543,8 @@ class SMCBelief(_ParticleBelief):
         ll_prop, f_prop = grad(prop)
         np.subtract(ll_prop, ll, out=log_alpha)
         log_alpha += dtype(d) * log_lam
-        log_u = self.rng.random(n, dtype=dtype)
-        log_u += dtype(1e-30)
-        take = np.flatnonzero((np.log(log_u, out=log_u) < log_alpha) & inside)
-        pos[take] = prop[take]
-        ll[take] = ll_prop[take]
-        force[take] = f_prop[take]
-        moved[take] = True
-        rate = len(take) / n
+        rate = self._metropolis(log_alpha, inside, moved, (pos, prop), (ll, ll_prop),
+                                (force, f_prop))
         if rate < 0.3:
             self.radial_scale *= 0.9
         elif rate > 0.6:
