@@ -256,14 +256,9 @@ class SMCBelief(_ParticleBelief):
         stored = self._stored_rankings(history, t)
         centred = w - w.mean(axis=0)
         cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(d)
-        if self.move_kernel == "mala" and (stored.single or stored.incremental):
-            root = np.linalg.cholesky(cov)
-            self.last_acceptance = self._move_mala(w, ll, stored, root, moves) / moves
-            self.particles, self._ll = w, ll
-            return
-        if self.move_kernel == "hmc" and (stored.single or stored.incremental):
-            root = np.linalg.cholesky(cov)
-            self.last_acceptance = self._move_hmc(w, ll, stored, root, moves) / moves
+        if self.move_kernel != "rwm" and stored.incremental:  # (single implies incremental)
+            move = self._move_mala if self.move_kernel == "mala" else self._move_hmc
+            self.last_acceptance = move(w, ll, stored, np.linalg.cholesky(cov), moves) / moves
             self.particles, self._ll = w, ll
             return
         root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(d))).astype(np.float32)
