@@ -376,13 +376,12 @@ class SMCBelief(_ParticleBelief):
                 np.multiply(steps, self.scale, out=step)
         return accepted
 
-
     def _move_mala(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
                    root: np.ndarray, moves: int) -> float:
         """``moves`` Metropolis-adjusted Langevin moves of particles ``w`` whose
         log-likelihoods are ``ll`` (both updated in place), preconditioned by the particles'
-        covariance ``root @ root.T``; single precision while no w in the ball can overflow it (``exact32``).
-        Returns the sum of the moves' acceptance rates.
+        covariance ``root @ root.T``; single precision while no w in the ball can overflow
+        it (``exact32``). Returns the sum of the moves' acceptance rates.
 
         In the whitened frame v (w = v @ root.T), with G the gradient of the
         log-likelihood in v, a particle proposes v' = v + s (s/2 G + z), z standard
@@ -468,8 +467,7 @@ class SMCBelief(_ParticleBelief):
         the total energy. Each particle's step is the phase's times a uniform factor in
         [0.8, 1.2] (drawn afresh each trajectory: no periodic orbits). Single precision
         while no w in the ball can overflow it (``exact32``; the crossing points in
-        double). Returns the sum
-        of the trajectories' acceptance rates."""
+        double). Returns the sum of the trajectories' acceptance rates."""
         n, d = w.shape
         dtype = np.float32 if stored.exact32 else np.float64
         buf = (workspace32 if stored.exact32 else workspace)
