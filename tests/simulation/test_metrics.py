@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import integrate, stats
 
 from rankapp.simulation.metrics import (
     RegretMeter,
@@ -13,6 +14,7 @@ from rankapp.simulation.metrics import (
     mean_se,
     quality,
     regret,
+    regret_points,
 )
 
 
@@ -39,6 +41,21 @@ def test_regret_is_zero_for_the_true_weights_and_hand_computed_otherwise() -> No
     assert meter(np.array([0.0, 1.0])) == pytest.approx(1.0)
     assert meter(np.array([1.0, 1.0])) == pytest.approx(0.4)
     assert meter(np.array([1.0, 0.2])) == 0.0
+
+
+def test_regret_averages_m_w_star_one_minus_alignment_over_the_points() -> None:
+    """Over the draw of the N(0, I) points, regret is M |w*| (1 - cos(ŵ, w*)), M = E max of
+    the points' N(0, 1) projections: why regret is pinned by alignment (docs/learning.md,
+    "Regret is pinned by alignment")."""
+    dim, n, draws, cos = 8, 5000, 400, 0.8
+    rng = np.random.default_rng(3)
+    w_star = 0.7 * np.eye(dim)[0]
+    w_hat = 2.5 * (cos * np.eye(dim)[0] + np.sqrt(1 - cos**2) * np.eye(dim)[1])
+    values = [regret(w_hat, w_star, regret_points(dim, rng, n)) for _ in range(draws)]
+    m = integrate.quad(lambda x: x * n * stats.norm.cdf(x) ** (n - 1) * stats.norm.pdf(x),
+                       -10, 10, limit=200)[0]
+    se = np.std(values, ddof=1) / np.sqrt(draws)
+    assert abs(np.mean(values) - m * 0.7 * (1 - cos)) < 4 * se
 
 
 def test_auc_trapezoid_with_dx_one_over_rounds() -> None:
