@@ -11,8 +11,8 @@ users; the paper's value in parentheses on the first row. Two more rows:
   (the part of w* orthogonal to ŵ is independent of the choice), so its AUC is
   M |w*| (29/30 - A + c1/60) with A the alignment AUC and c1 the first round's
   alignment: regret is pinned by alignment, whatever the sampler.
-- "sd over fresh point sets": the spread of the regret cell when only the 5000 points
-  are redrawn (the same runs, the same alignment).
+- "mean / sd over fresh point sets": the regret cell when only the 5000 points are
+  redrawn (the same runs, the same alignment).
 
     python benchmarks/regret_definitions.py --users 100
 """
@@ -116,7 +116,7 @@ VARIANTS: dict[str, Callable[[Record, np.random.Generator], np.ndarray | None]] 
                                         g.uniform(-1, 1, r["points"].shape)),
     "X = 5000 N(0, I) clipped to the box":
         lambda r, g: regret_of_estimate(r["w_hat"], r["w_star"], np.clip(r["points"], -1, 1)),
-    "w* scaled to |w*| = 1":
+    "w* scaled to unit norm":
         lambda r, g: regret_of_estimate(r["w_hat"], unit(r["w_star"]), r["points"]),
 }
 
@@ -131,13 +131,14 @@ def cell_rows(r: Record, m: float, redraws: int) -> dict[str, float | None]:
         curves = fn(r, g)
         rows[name] = None if curves is None else float(np.mean(curve_auc("regret", curves)))
     norms = np.linalg.norm(r["w_star"], axis=1)
-    rows["expected over X: M|w*|(29/30 - A + c1/60)"] = float(
+    rows["expected over X: M ‖w*‖ (29/30 - A + c1/60)"] = float(
         np.mean(m * norms * (29 / 30 - a_auc + align[:, 0] / 60)))
     cells = []
     for _ in range(redraws):
         fresh = g.standard_normal(r["points"].shape)
         cells.append(np.mean(curve_auc("regret", regret_of_estimate(r["w_hat"], r["w_star"],
                                                                       fresh))))
+    rows[f"mean over {redraws} fresh point sets"] = float(np.mean(cells))
     rows[f"sd over {redraws} fresh point sets"] = float(np.std(cells, ddof=1))
     return rows
 
