@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 
 import numpy as np
@@ -23,6 +24,10 @@ LIKELIHOODS: tuple[str, ...] = ("ranking", "top")
 #: SMCBelief's Metropolis kernels: random-walk ("rwm"), Metropolis-adjusted Langevin, or
 #: Hamiltonian trajectories that reflect off the unit sphere ("hmc").
 MOVE_KERNELS: tuple[str, ...] = ("rwm", "mala", "hmc")
+#: where SMCBelief's random walk moves: all of R^d ("full"), or the span of the stored
+#: queries' item differences with the rest of w drawn exactly ("span", see
+#: :meth:`SMCBelief._move_in_span`).
+MOVE_SPACES: tuple[str, ...] = ("full", "span")
 
 
 def uniform_ball(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
@@ -44,6 +49,11 @@ def _squared_norms(x: np.ndarray) -> np.ndarray:
     """|x_i|^2 of each row (numpy's vecdot where it has one: twice einsum's speed)."""
     vecdot = getattr(np, "vecdot", None)
     return vecdot(x, x) if vecdot is not None else np.einsum("ij,ij->i", x, x)
+
+
+def _einsum_norms(x: np.ndarray) -> np.ndarray:
+    """|x_i|^2 of each row by einsum (faster than vecdot on rows shorter than 32)."""
+    return np.einsum("ij,ij->i", x, x)
 
 
 def _normalise(log_w: np.ndarray) -> np.ndarray:
@@ -177,9 +187,11 @@ class SMCBelief(_ParticleBelief):
     them, which is a valid symmetric proposal at a fraction of the cost of fresh normals.
     A phase makes ``max(n_moves, min(max_moves, move_budget // (rounds + 10)))`` moves, a
     move costing about ``rounds + 10`` replays of one query: many moves while they are
-    cheap, ``n_moves`` at the last round. ``last_acceptance`` is the last phase's mean
-    acceptance rate. The moves run in single precision (any particle whose utilities leave
-    its range rescored in double; all of them in double when the stored queries' utilities
+    cheap, ``n_moves`` at the last round. While the told queries' item differences span
+    fewer than d dimensions (``move_space="span"``, the default), the walk moves only the
+    coordinates in their span and draws the rest of w exactly (:meth:`_move_in_span`).
+    ``last_acceptance`` is the last phase's mean acceptance rate. The moves run in single
+    precision (any particle whose utilities leave its range rescored in double; all of them in double when the stored queries' utilities
     could leave double's unshifted range), and each particle's log-likelihood of the stored
     rankings is kept from round to round rather than recomputed. ``move_kernel="mala"``
     makes Metropolis-adjusted Langevin moves instead (:meth:`_move_mala`; random-walk ones
@@ -195,11 +207,13 @@ class SMCBelief(_ParticleBelief):
                  likelihood: str = "ranking", rng: np.random.Generator | None = None,
                  n_moves: int = 8, resample_below: float = 0.5, move_budget: int = 0,
                  max_moves: int = 40, move_kernel: str = "rwm", hmc_steps: int = 4,
-                 hmc_radial: int = 1) -> None:
+                 hmc_radial: int = 1, move_space: str = "span") -> None:
         super().__init__(dim, n_particles, beta, likelihood, rng or np.random.default_rng())
         if move_kernel not in MOVE_KERNELS:
             raise ValueError(f"move_kernel must be one of {MOVE_KERNELS}, not {move_kernel!r}")
-        self.move_kernel = move_kernel
+        if move_space not in MOVE_SPACES:
+            raise ValueError(f"move_space must be one of {MOVE_SPACES}, not {move_space!r}")
+        self.move_kernel, self.move_space = move_kernel, move_space
         if hmc_steps < 1 or hmc_radial < 0:
             raise ValueError(f"hmc_steps must be >= 1 and hmc_radial >= 0, not {hmc_steps} "
                              f"and {hmc_radial}")
@@ -254,6 +268,12 @@ class SMCBelief(_ParticleBelief):
         # a move costs about (t + 10) query-replays: spend the budget, at least n_moves
         moves = max(self.n_moves, min(self.max_moves, self.move_budget // (t + 10)))
         stored = self._stored_rankings(history, t)
+        if self.move_kernel == "rwm" and self.move_space == "span" and stored.single:
+            span = stored.in_span()
+            if span is not None:
+                self.last_acceptance = self._move_in_span(w, ll, *span, moves) / moves
+                self.particles, self._ll = w, ll
+                return
         centred = w - w.mean(axis=0)
         cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(d)
         if self.move_kernel != "rwm" and stored.incremental:  # (single implies incremental)
@@ -287,10 +307,11 @@ class SMCBelief(_ParticleBelief):
         return True
 
     def _move_single(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
-                     steps: np.ndarray, moves: int) -> float:
+                     steps: np.ndarray, moves: int, outer: float = 0.0) -> float:
         """``moves`` Metropolis moves of particles ``w`` whose log-likelihoods are ``ll``
         (both updated in place) in single precision, every draw of the phase made at once;
-        ``steps`` is the symmetric set. Returns the sum of the moves' acceptance rates."""
+        ``steps`` is the symmetric set. The prior is the unit ball times
+        ``(1 - |w|^2) ** outer``. Returns the sum of the moves' acceptance rates."""
         n, d = w.shape
         picks = self.rng.integers(0, len(steps), (moves, n))
         log_u = self.rng.random((moves, n), dtype=np.float32)
@@ -307,13 +328,33 @@ class SMCBelief(_ParticleBelief):
         # proposals outside would be rescored in double for nothing
         pick_inside = stored.t * (stored.n - 1) >= 24 or not stored.exact32
         accepted = 0.0
-        with np.errstate(over="ignore"):  # only proposals outside the ball can overflow
+        # (numpy's vecdot is slower than einsum on rows shorter than 32)
+        norms = _squared_norms if d >= 32 or not outer else _einsum_norms
+        if outer:  # the log prior, kept as the log-likelihood is (-inf on the sphere)
+            c32 = np.float32(outer)
+            with np.errstate(divide="ignore"):  # (|w| > 1 by rounding: as on the sphere)
+                lp32 = c32 * np.log1p(-np.minimum(norms(pos), 1.0))
+        # only proposals outside the ball can overflow; (1 - |w|^2) is 0 only on the sphere
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             for pick, lu in zip(picks, log_u, strict=True):
                 np.take(step, pick, axis=0, out=prop, mode="clip")
                 prop += pos
-                inside = _squared_norms(prop) <= 1.0  # the prior: the unit ball
-                if pick_inside:
-                    scored = np.flatnonzero(inside)  # the proposals outside are rejected
+                sq = norms(prop)
+                if outer:  # inside the unit ball, where the prior is > 0
+                    scored = np.flatnonzero(sq < 1.0)
+                    ll_prop = stored.loglik_single(
+                        np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                    lp_prop = np.log1p(-sq[scored])
+                    lp_prop *= c32
+                    gain = ll_prop - ll32[scored]
+                    gain -= lp32[scored]
+                    gain += lp_prop  # (on the sphere: -inf, or nan, never accepted)
+                    local = np.flatnonzero(lu[scored] < gain)
+                    ll_take = ll_prop[local]
+                    take = scored[local]
+                    lp32[take] = lp_prop[local]
+                elif pick_inside:  # the prior: the unit ball; proposals outside rejected
+                    scored = np.flatnonzero(sq <= 1.0)
                     ll_prop = stored.loglik_single(
                         np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
                     take = np.flatnonzero(lu[scored] < ll_prop - ll32[scored])
@@ -323,7 +364,7 @@ class SMCBelief(_ParticleBelief):
                     ll_prop = stored.loglik_single(prop)
                     np.subtract(ll_prop, ll32, out=diff)
                     np.less(lu, diff, out=accept)
-                    accept &= inside
+                    accept &= sq <= 1.0  # the prior: the unit ball
                     take = np.flatnonzero(accept)
                     ll_take = ll_prop[take]
                 # (np.take into a buffer: faster than the fancy-index gather)
@@ -335,6 +376,44 @@ class SMCBelief(_ParticleBelief):
                     np.multiply(unit, np.float32(self.scale), out=step)
         ll[:] = ll32
         w[:] = pos
+        return accepted
+
+    def _move_in_span(self, w: np.ndarray, ll: np.ndarray, basis: np.ndarray,
+                      stored: _StoredRankings, moves: int) -> float:
+        """Random-walk moves of particles ``w`` (updated in place, ``ll`` with them) in the
+        span of the stored queries' item differences: ``basis`` (d, d) orthonormal, its
+        first m columns holding that span (m < d), the rest orthogonal to it.
+
+        The stored rankings see only a = basis[:, :m]^T w. Under the uniform ball, a has the
+        marginal density L(a) (1 - |a|^2)^((d - m) / 2) and the rest of w is uniform in the
+        ball of radius sqrt(1 - |a|^2) orthogonal to the span: the walk moves a (m
+        coordinates, steps scaled 2.38^2 / m) and the rest is then drawn exactly, so the
+        directions no ranking has reached mix at once. ``stored`` is in basis coordinates
+        (:meth:`_StoredRankings.in_span`). Returns the sum of the moves' acceptance rates."""
+        n, d = w.shape
+        m = stored.relative.shape[1]
+        basis32 = basis.astype(np.float32)
+        # every particle in basis coordinates (single precision, as the moves): the walk
+        # moves the first m, the rest are drawn afresh
+        coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
+        a = coords[:, :m]
+        centred = a.astype(float)
+        centred -= centred.mean(axis=0)
+        cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(m)
+        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(m))).astype(np.float32)
+        steps = workspace32("span_steps", 2 * n, m)
+        np.matmul(standard_normal32(self.rng, n * m).reshape(n, m), root_t, out=steps[:n])
+        np.negative(steps[:n], out=steps[n:])
+        accepted = self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
+        # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
+        # orthogonal complement's own coordinates
+        rest = coords[:, m:]
+        rest[:] = standard_normal32(self.rng, n * (d - m)).reshape(n, d - m)
+        radius = np.sqrt(np.clip(1.0 - _einsum_norms(a), 0.0, None))
+        radius *= (self.rng.random(n) ** (1.0 / (d - m))).astype(np.float32)
+        radius /= np.sqrt(_einsum_norms(rest))
+        rest *= radius[:, None]
+        w[:] = coords @ basis32.T
         return accepted
 
     def _move_double(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
@@ -590,6 +669,26 @@ class _StoredRankings:
         # single precision, with the chosen items' sum as a last row: one product gives both
         self.relative32 = np.vstack([self.relative, self.chosen_relative]).astype(np.float32)
 
+    def in_span(self) -> tuple[np.ndarray, _StoredRankings] | None:
+        """An orthonormal basis (d, d) whose first m columns hold the items' differences
+        (m < d), and these rankings in those m coordinates (for w = basis[:, :m] a: the same
+        log-likelihood of a); None when they need all d. Needs ``incremental``."""
+        d = self.relative.shape[1]
+        # the moved coordinates: as many as there are differences (a basis of more than
+        # their span is as exact), rounded up to a multiple of 8, as numpy's products are
+        # no faster at widths between
+        m = -(-max(len(self.relative), 1) // 8) * 8
+        if m >= d:
+            return None
+        basis = np.linalg.qr(self.relative.T, mode="complete")[0]  # (d, d)
+        span = copy.copy(self)
+        span.relative = self.relative @ basis[:, :m]
+        span.chosen_relative = self.chosen_relative @ basis[:, :m]
+        span.relative32 = np.vstack([span.relative, span.chosen_relative]).astype(np.float32)
+        span.scaled = span.chosen = None  # (not used while incremental)
+        span._relative64 = None
+        return basis, span
+
     def loglik(self, w: np.ndarray) -> np.ndarray:
         """Sum over the stored queries of log p(ranking | w) for each row of ``w`` (M, d)."""
         n, t, m = self.n, self.t, len(w)
@@ -727,12 +826,12 @@ def make_belief(kind: str, dim: int, beta: float, rng: np.random.Generator, *,
                 n_particles: int, likelihood: str, n_moves: int = 8,
                 resample_below: float = 0.5, move_budget: int = 0,
                 move_kernel: str = "rwm", hmc_steps: int = 4,
-                hmc_radial: int = 1) -> _ParticleBelief:
+                hmc_radial: int = 1, move_space: str = "span") -> _ParticleBelief:
     """The belief named ``kind`` ("smc" or "importance")."""
     if kind == "smc":
         return SMCBelief(dim, n_particles, beta, likelihood, rng, n_moves, resample_below,
                          move_budget, move_kernel=move_kernel, hmc_steps=hmc_steps,
-                         hmc_radial=hmc_radial)
+                         hmc_radial=hmc_radial, move_space=move_space)
     if kind == "importance":
         return ImportanceBelief(dim, n_particles, beta, likelihood, rng)
     raise ValueError(f"belief must be 'smc' or 'importance', not {kind!r}")

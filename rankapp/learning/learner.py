@@ -66,7 +66,8 @@ class PreferenceLearner:
                                   n_particles=cfg.n_particles, likelihood=cfg.likelihood,
                                   n_moves=cfg.n_moves, resample_below=cfg.resample_below,
                                   move_budget=cfg.move_budget, move_kernel=cfg.move_kernel,
-                                  hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial)
+                                  hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial,
+                                  move_space=cfg.move_space)
         cand = self.candidates
         cand_sq = None if cand is None else np.einsum("ij,ij->i", cand, cand)
         if cand_sq is not None:

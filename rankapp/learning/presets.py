@@ -35,6 +35,9 @@ class LearnerConfig:
         the random walk's moves: set ``n_moves`` / ``move_budget`` for fewer).
     hmc_steps, hmc_radial: with "hmc", the leapfrog steps per trajectory and the radial
         Metropolis moves (w -> lambda w) after each.
+    move_space: where the random walk moves: "span" (the span of the told queries' item
+        differences, the rest of w drawn exactly, while that span is smaller than R^d) or
+        "full" (all of R^d, as before the sixth round).
     n_candidates: D, the CMA-ES samples per query for cmaes-ig / cmaes-kmeans.
     ig_samples: M, belief samples that estimate information gain.
     ig_pool: cmaes-ig lets IG choose only among the ``ig_pool`` candidates the posterior
@@ -84,6 +87,7 @@ class LearnerConfig:
     move_kernel: str = "rwm"
     hmc_steps: int = 4
     hmc_radial: int = 1
+    move_space: str = "span"
     n_candidates: int = 200
     ig_samples: int = 256
     ig_pool: int | None = 30
