@@ -43,12 +43,14 @@ def test_no_span_once_the_differences_fill_the_space() -> None:
         assert (None if got is None else got[1].relative.shape[1]) == expected, t
 
 
-def test_span_moves_keep_the_posterior_including_the_unseen_directions() -> None:
-    """Two rankings at d = 32 (8 moved coordinates, 24 drawn): after resampling and moving
-    every round, the particles' mean, their squared norm and its part outside the span
-    match a 300k-particle importance sampler. Drawing the rest with the radius law of the
-    whole ball (u^(1/d) instead of u^(1/(d-m))) would move the last by about .02."""
-    d, beta = 32, 3.0
+@pytest.mark.parametrize("d", [32, 9])
+def test_span_moves_keep_the_posterior_including_the_unseen_directions(d: int) -> None:
+    """Two rankings (8 moved coordinates; 24 drawn at d = 32, 1 at d = 9): after resampling
+    and moving every round, the particles' mean, their squared norm and its part outside
+    the span match a 300k-particle importance sampler. Drawing the rest with the radius
+    law of the whole ball (u^(1/d) instead of u^(1/(d-m))) misses the norm by .014 at
+    d = 32, not drawing its radius at all by .058."""
+    beta = 3.0
     rng = np.random.default_rng(2)
     history, w_star = told(rng, 2, d)
     queries = history.reshape(4, 2, d).transpose(1, 0, 2)  # already best first
