@@ -56,6 +56,12 @@ def _einsum_norms(x: np.ndarray) -> np.ndarray:
     return np.einsum("ij,ij->i", x, x)
 
 
+def _covariance(x: np.ndarray) -> np.ndarray:
+    """The sample covariance of the rows of ``x`` (N, k), with 1e-9 on the diagonal."""
+    centred = x - x.mean(axis=0)
+    return centred.T @ centred / (len(x) - 1) + 1e-9 * np.eye(x.shape[1])
+
+
 def _normalise(log_w: np.ndarray) -> np.ndarray:
     w = np.exp(log_w - log_w.max())
     return w / w.sum()
@@ -274,18 +280,13 @@ class SMCBelief(_ParticleBelief):
                 self.last_acceptance = self._move_in_span(w, ll, *span, moves) / moves
                 self.particles, self._ll = w, ll
                 return
-        centred = w - w.mean(axis=0)
-        cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(d)
+        cov = _covariance(w)
         if self.move_kernel != "rwm" and stored.incremental:  # (single implies incremental)
             move = self._move_mala if self.move_kernel == "mala" else self._move_hmc
             self.last_acceptance = move(w, ll, stored, np.linalg.cholesky(cov), moves) / moves
             self.particles, self._ll = w, ll
             return
-        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(d))).astype(np.float32)
-        # a symmetric set of proposal steps, in a reused buffer (256 kB: page faults)
-        steps = workspace32("steps", 2 * n, d)
-        np.matmul(standard_normal32(self.rng, n * d).reshape(n, d), root_t, out=steps[:n])
-        np.negative(steps[:n], out=steps[n:])
+        steps = self._step_set(cov, "steps")
         if stored.single:
             accepted = self._move_single(w, ll, stored, steps, moves)
         else:
@@ -295,6 +296,17 @@ class SMCBelief(_ParticleBelief):
             accepted = self._move_double(w, ll, stored, unit, moves)
         self.last_acceptance = accepted / moves
         self.particles, self._ll = w, ll
+
+    def _step_set(self, cov: np.ndarray, name: str) -> np.ndarray:
+        """The symmetric set of 2N random-walk steps (single precision, the workspace
+        buffer ``name``: 256 kB fresh would be page faults): N draws of N(0, 2.38^2 / k
+        ``cov``), k = len(cov), and their negatives."""
+        n, k = self.n_particles, len(cov)
+        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(k))).astype(np.float32)
+        steps = workspace32(name, 2 * n, k)
+        np.matmul(standard_normal32(self.rng, n * k).reshape(n, k), root_t, out=steps[:n])
+        np.negative(steps[:n], out=steps[n:])
+        return steps
 
     def _adapt(self, rate: float) -> bool:
         """Scale the steps toward 20-40 % acceptance; True when the scale changed."""
@@ -397,13 +409,7 @@ class SMCBelief(_ParticleBelief):
         # moves the first m, the rest are drawn afresh
         coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
         a = coords[:, :m]
-        centred = a.astype(float)
-        centred -= centred.mean(axis=0)
-        cov = centred.T @ centred / (n - 1) + 1e-9 * np.eye(m)
-        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(m))).astype(np.float32)
-        steps = workspace32("span_steps", 2 * n, m)
-        np.matmul(standard_normal32(self.rng, n * m).reshape(n, m), root_t, out=steps[:n])
-        np.negative(steps[:n], out=steps[n:])
+        steps = self._step_set(_covariance(a.astype(float)), "span_steps")
         accepted = self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
         # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
         # orthogonal complement's own coordinates
