@@ -19,6 +19,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from rankapp.learning.rowwise import row_dots
+
 #: the most reflections of one particle in one drift (default); a trajectory that would
 #: need more is rejected: the count is the same run backwards, so the rule keeps
 #: reversibility (at d = 32, round 1: 1-4 % of the particles need a third reflection in a
@@ -26,11 +28,6 @@ import numpy as np
 MAX_REFLECTIONS = 3
 
 Gradient = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    vecdot = getattr(np, "vecdot", None)
-    return vecdot(a, b) if vecdot is not None else np.einsum("ij,ij->i", a, b)
 
 
 def _later_root(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -55,8 +52,8 @@ def reflect_drift(x: np.ndarray, q: np.ndarray, eps: np.ndarray, cov: np.ndarray
     are gathered. Between reflections x.q and |x|^2 follow from the last ones: at a
     crossing |x|^2 = 1, and a reflection negates x.q."""
     left = eps[:, 0]
-    a, b = _dot(q, q), _dot(x, q)
-    s = _later_root(a, b, _dot(x, x) - 1.0)
+    a, b = row_dots(q, q), row_dots(x, q)
+    s = _later_root(a, b, row_dots(x, x) - 1.0)
     hit = s < left
     if not hit.any():
         np.multiply(q, eps, out=new)
@@ -69,7 +66,7 @@ def reflect_drift(x: np.ndarray, q: np.ndarray, eps: np.ndarray, cov: np.ndarray
     b += s * a  # x.q at the crossing, then negated by the reflection
     np.matmul(x, cov, out=new)  # the normals C w (used where hit)
     with np.errstate(divide="ignore", invalid="ignore"):
-        coef = np.where(hit, 2.0 * b / _dot(x, new), 0.0)
+        coef = np.where(hit, 2.0 * b / row_dots(x, new), 0.0)
     new *= coef[:, None].astype(new.dtype)
     q -= new
     b = np.negative(b)  # (only the rows hit matter from here)
@@ -78,7 +75,7 @@ def reflect_drift(x: np.ndarray, q: np.ndarray, eps: np.ndarray, cov: np.ndarray
     xa, qa, la, ba = x[active], q[active], left[active], b[active]
     stuck = active[:0]
     for k in range(1, max_reflections + 1):
-        aa = _dot(qa, qa)
+        aa = row_dots(qa, qa)
         s = _later_root(aa, ba, np.zeros_like(ba))  # on the sphere
         hit = s < la
         if k == max_reflections:  # these stay at their last reflection
@@ -95,7 +92,7 @@ def reflect_drift(x: np.ndarray, q: np.ndarray, eps: np.ndarray, cov: np.ndarray
         ba += s[hit] * aa[hit]
         normal = xa @ cov
         with np.errstate(divide="ignore", invalid="ignore"):
-            qa -= (2.0 * ba / _dot(xa, normal))[:, None].astype(qa.dtype) * normal
+            qa -= (2.0 * ba / row_dots(xa, normal))[:, None].astype(qa.dtype) * normal
         np.negative(ba, out=ba)
     return stuck
 
