@@ -426,7 +426,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
             # each particle proposes one step of the set, drawn afresh every move
             np.take(step, self.rng.integers(0, len(steps), n), axis=0, out=prop, mode="clip")
             prop += w
-            inside = np.einsum("ij,ij->i", prop, prop) <= 1.0  # the prior: the unit ball
+            inside = einsum_norms(prop) <= 1.0  # the prior: the unit ball
             log_u = np.log(self.rng.random(out=uniforms), out=uniforms)
             if inside.all():  # scored: the proposals inside the ball, the rest are rejected
                 scored, ll_prop = None, stored.loglik(prop)
@@ -466,7 +466,7 @@ class _StoredRankings:
         n = self.n
         self.likelihood = likelihood
         self.scaled = beta * history  # (n_items * t, d)
-        bound = beta * float(np.sqrt(np.einsum("ij,ij->i", history, history).max()))
+        bound = beta * float(np.sqrt(einsum_norms(history).max()))
         self.unshifted = bound * max(n - 1, 1) < 600.0
         chosen = 1 if likelihood == "top" else n - 1  # items chosen while >= 2 remain
         self.chosen = self.scaled[: chosen * t].sum(axis=0)  # (d,)
@@ -476,8 +476,7 @@ class _StoredRankings:
         self.relative = (self.scaled[: (n - 1) * t].reshape(n - 1, t, -1) - last).reshape(
             (n - 1) * t, -1)
         self.chosen_relative = self.relative[: chosen * t].sum(axis=0)
-        spread = float(np.sqrt(np.einsum("ij,ij->i", self.relative, self.relative).max(
-            initial=0.0)))
+        spread = float(np.sqrt(einsum_norms(self.relative).max(initial=0.0)))
         self.incremental = self.unshifted and spread * max(n - 1, 1) < 600.0
         # single precision: the exps of relative utilities (|u| <= spread) stay inside its
         # range (3e38 = e^88) for every w in the ball while spread < 80 (``exact32``); up

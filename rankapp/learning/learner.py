@@ -11,6 +11,7 @@ import numpy as np
 
 from rankapp.learning.belief import make_belief
 from rankapp.learning.presets import LearnerConfig, get_preset
+from rankapp.learning.rowwise import einsum_norms
 from rankapp.learning.sampler_registry import REGISTRY
 from rankapp.learning.samplers import SAMPLER_CLASSES, SamplerContext
 
@@ -69,7 +70,7 @@ class PreferenceLearner:
                                   hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial,
                                   move_space=cfg.move_space)
         cand = self.candidates
-        cand_sq = None if cand is None else np.einsum("ij,ij->i", cand, cand)
+        cand_sq = None if cand is None else einsum_norms(cand)
         if cand_sq is not None:
             cand_sq.setflags(write=False)  # as the candidates: never changed
         ctx = SamplerContext(

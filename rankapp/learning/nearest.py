@@ -7,6 +7,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from rankapp.learning.rowwise import einsum_norms
 from rankapp.learning.workspace import workspace
 
 
@@ -17,10 +18,10 @@ def squared_distances(points: np.ndarray, candidates: np.ndarray,
     written into ``out`` (P, N) when given (in place: no (P, N) temporaries)."""
     p = np.asarray(points, float)
     c = np.asarray(candidates, float)
-    cs = np.einsum("ij,ij->i", c, c) if cand_sq is None else cand_sq
+    cs = einsum_norms(c) if cand_sq is None else cand_sq
     d2 = np.matmul(p, c.T, out=out)
     d2 *= 2.0
-    np.subtract(np.einsum("ij,ij->i", p, p)[:, None], d2, out=d2)
+    np.subtract(einsum_norms(p)[:, None], d2, out=d2)
     d2 += cs[None, :]
     return np.maximum(d2, 0.0, out=d2)
 
@@ -57,7 +58,7 @@ def _single(candidates: np.ndarray, cand_sq: np.ndarray | None
     if kept is not None and kept[0] is candidates and kept[1] is cand_sq:
         return kept[2], kept[3]
     c = np.asarray(candidates, dtype=np.float32)
-    cs = np.einsum("ij,ij->i", c, c) if cand_sq is None else cand_sq
+    cs = einsum_norms(c) if cand_sq is None else cand_sq
     half = (0.5 * cs).astype(np.float32)
     if _frozen(candidates) and (cand_sq is None or _frozen(cand_sq)):
         _SINGLE[:] = [(candidates, cand_sq, c, half)]

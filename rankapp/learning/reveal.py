@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rankapp.learning.rowwise import einsum_norms
+
 
 def best_rows(weights: np.ndarray, candidates: np.ndarray, k: int = 1) -> np.ndarray:
     """The ``k`` candidate rows each row of ``weights`` (M, d) rates highest, best first:
@@ -77,8 +79,8 @@ def prior_hypotheses(dim: int, candidates: np.ndarray | None, n: int,
 
 def _log_reading(questions: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Eq. 11, log P(Q | z) = -|e(Q) - z|^2 up to a constant: (C, 2d) x (H, 2d) -> (C, H)."""
-    qq = np.einsum("ij,ij->i", questions, questions)
-    zz = np.einsum("ij,ij->i", z, z)
+    qq = einsum_norms(questions)
+    zz = einsum_norms(z)
     return 2.0 * (questions @ z.T) - qq[:, None] - zz[None, :]
 
 
