@@ -186,9 +186,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
     fewer than d dimensions (``move_space="span"``, the default), the walk moves only the
     coordinates in their span and draws the rest of w exactly (:meth:`_move_in_span`).
     ``last_acceptance`` is the last phase's mean acceptance rate. The moves run in single
-    precision (any particle whose utilities leave its range rescored in double; all of them in double when the stored queries' utilities
-    could leave double's unshifted range), and each particle's log-likelihood of the stored
-    rankings is kept from round to round rather than recomputed. ``move_kernel="mala"``
+    precision (any particle whose utilities leave its range rescored in double; all of them
+    in double when the stored queries' utilities could leave double's unshifted range), and
+    each particle's log-likelihood of the stored rankings is kept from round to round rather
+    than recomputed. ``move_kernel="mala"``
     makes Metropolis-adjusted Langevin moves instead (:meth:`_move_mala`; random-walk ones
     where the stored queries' relative utilities leave exp's range): measured to mix less
     per CPU ms than the random walk at rounds 1-10 (docs/learning.md, "MALA moves").
@@ -341,26 +342,21 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 np.take(step, pick, axis=0, out=prop, mode="clip")
                 prop += pos
                 sq = norms(prop)
-                if outer:  # inside the unit ball, where the prior is > 0
-                    scored = np.flatnonzero(sq < 1.0)
+                if outer or pick_inside:  # scored: the proposals where the prior is > 0
+                    scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
                     ll_prop = stored.loglik_single(
                         np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
-                    lp_prop = np.log1p(-sq[scored])
-                    lp_prop *= c32
                     gain = ll_prop - ll32[scored]
-                    gain -= lp32[scored]
-                    gain += lp_prop  # (on the sphere: -inf, or nan, never accepted)
+                    if outer:  # (on the sphere: -inf, or nan, never accepted)
+                        lp_prop = np.log1p(-sq[scored])
+                        lp_prop *= c32
+                        gain -= lp32[scored]
+                        gain += lp_prop
                     local = np.flatnonzero(lu[scored] < gain)
                     ll_take = ll_prop[local]
                     take = scored[local]
-                    lp32[take] = lp_prop[local]
-                elif pick_inside:  # the prior: the unit ball; proposals outside rejected
-                    scored = np.flatnonzero(sq <= 1.0)
-                    ll_prop = stored.loglik_single(
-                        np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
-                    take = np.flatnonzero(lu[scored] < ll_prop - ll32[scored])
-                    ll_take = ll_prop[take]
-                    take = scored[take]
+                    if outer:
+                        lp32[take] = lp_prop[local]
                 else:
                     ll_prop = stored.loglik_single(prop)
                     np.subtract(ll_prop, ll32, out=diff)
@@ -580,7 +576,6 @@ class _StoredRankings:
         logs = np.log(e[::g], out=e[::g])
         return lin - logs.sum(axis=(0, 1))
 
-
     def loglik_grad(self, w: np.ndarray, rel: np.ndarray | None = None,
                     grad_rel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`loglik` (M,) and its gradient in w (M, d) for ``w`` (M, d), in single
@@ -641,6 +636,7 @@ class _StoredRankings:
         if cached is None:
             cached = self._relative64 = np.vstack([self.relative, self.chosen_relative])
         return cached
+
 
 def make_belief(kind: str, dim: int, beta: float, rng: np.random.Generator, *,
                 n_particles: int, likelihood: str, n_moves: int = 8,
