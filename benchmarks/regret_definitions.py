@@ -28,7 +28,7 @@ from scipy import integrate, stats
 
 from rankapp.learning import PreferenceLearner
 from rankapp.simulation.grid import user_seed
-from rankapp.simulation.metrics import N_REGRET_POINTS, curve_auc, regret_points
+from rankapp.simulation.metrics import N_REGRET_POINTS, RegretMeter, curve_auc, regret_points
 from rankapp.simulation.paper import paper_value
 from rankapp.simulation.runner import user_spec, user_streams
 from rankapp.simulation.users import sample_w_star
@@ -66,12 +66,9 @@ def record(sampler: str, dim: int, users: int, rounds: int = 30, seed: int = 0) 
 
 
 def regret_of_estimate(w_hat: np.ndarray, w_star: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(users, rounds) regret of x̂ = argmax_X ŵ·x, x* = argmax_X w*·x."""
-    out = np.empty(w_hat.shape[:2])
-    for u in range(len(w_star)):
-        true = points[u] @ w_star[u]
-        out[u] = true.max() - true[np.argmax(points[u] @ w_hat[u].T, axis=0)]
-    return out
+    """(users, rounds) regret of x̂ = argmax_X ŵ·x, x* = argmax_X w*·x (Table 1's meter)."""
+    meters = [RegretMeter(w_star[u], points[u]) for u in range(len(w_star))]
+    return np.array([[meter(w) for w in w_hat[u]] for u, meter in enumerate(meters)])
 
 
 def regret_of_choice(x_hat: np.ndarray, w_star: np.ndarray, points: np.ndarray) -> np.ndarray:
