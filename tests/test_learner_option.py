@@ -88,7 +88,8 @@ def test_a_session_records_its_options_and_resumes_with_them(tmp_path: Path) -> 
     second = list(ctl.query.items)
     ctl.close()
     config = json.loads((tmp_path / "s1" / "session.json").read_text())
-    assert config["learner"]["options"] == {"reveal_form": "log", "reveal_weight": 2.0}
+    assert config["learner"]["options"] == {"move_kernel": "imh", "reveal_form": "log",
+                                           "reveal_weight": 2.0}
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="s1", render=False))
     try:
         assert list(ctl.query.items) == second  # replayed with the same learner
@@ -100,3 +101,36 @@ def test_headless_refuses_options_on_resume(tmp_path: Path, capsys) -> None:
     assert main(["run", "--headless", "--resume", "s1", "--sessions-dir", str(tmp_path),
                  "--learner-option", "reveal_form=log"]) == 2
     assert "a resumed one keeps the options" in capsys.readouterr().err
+
+
+def test_a_session_written_before_its_moves_were_recorded_replays_with_the_random_walk(
+        tmp_path: Path) -> None:
+    """A 0.3.0 session's ``session.json`` holds no move kernel (nor any options when none were
+    given): it ran the random-walk moves, so it is resumed with them and replays exactly,
+    where the current default (independence moves) would ask other queries."""
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="old", render=False,
+                                      learner_options={"move_kernel": "rwm"}))
+    for _ in range(4):
+        ctl.submit(list(ctl.query.items))
+    fifth = list(ctl.query.items)
+    ctl.close()
+    path = tmp_path / "old" / "session.json"
+    config = json.loads(path.read_text())
+    assert config["learner"].pop("options") == {"move_kernel": "rwm"}
+    path.write_text(json.dumps(config, indent=2))  # as 0.3.0 wrote it
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
+    try:
+        assert ctl._learner.belief.move_kernel == "rwm"
+        assert list(ctl.query.items) == fifth
+    finally:
+        ctl.close()
+    # a new session records the default it ran with, and asks other queries from the
+    # second on (its belief moves differently once the first ranking resamples it)
+    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="new", render=False))
+    try:
+        assert new.config["learner"]["options"] == {"move_kernel": "imh"}
+        assert new._learner.belief.move_kernel == "imh"
+    finally:
+        new.close()

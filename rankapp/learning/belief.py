@@ -21,9 +21,10 @@ from rankapp.learning.rowwise import einsum_norms, squared_norms
 from rankapp.learning.workspace import workspace, workspace32
 
 LIKELIHOODS: tuple[str, ...] = ("ranking", "top")
-#: SMCBelief's Metropolis kernels: random-walk ("rwm"), Metropolis-adjusted Langevin, or
+#: SMCBelief's Metropolis kernels: random-walk ("rwm"), independence proposals fitted to the
+#: particles followed by random-walk moves ("imh"), Metropolis-adjusted Langevin, or
 #: Hamiltonian trajectories that reflect off the unit sphere ("hmc").
-MOVE_KERNELS: tuple[str, ...] = ("rwm", "mala", "hmc")
+MOVE_KERNELS: tuple[str, ...] = ("rwm", "imh", "mala", "hmc")
 #: where SMCBelief's random walk moves: all of R^d ("full"), or the span of the stored
 #: queries' item differences with the rest of w drawn exactly ("span", see
 #: :meth:`SMCBelief._move_in_span`).
@@ -185,6 +186,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
     cheap, ``n_moves`` at the last round. While the told queries' item differences span
     fewer than d dimensions (``move_space="span"``, the default), the walk moves only the
     coordinates in their span and draws the rest of w exactly (:meth:`_move_in_span`).
+    ``move_kernel="imh"`` makes each phase ``imh_moves`` independence moves, proposals drawn
+    from a Gaussian fitted to the particles (:meth:`_move_independent`), then ``imh_walk``
+    random-walk moves, whatever the round: measured to forget its start 1.5-3.5x faster per
+    CPU ms than the random walk (docs/learning.md, "Independence moves").
     ``last_acceptance`` is the last phase's mean acceptance rate. The moves run in single
     precision (any particle whose utilities leave its range rescored in double; all of them
     in double when the stored queries' utilities could leave double's unshifted range), and
@@ -203,7 +208,8 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                  likelihood: str = "ranking", rng: np.random.Generator | None = None,
                  n_moves: int = 8, resample_below: float = 0.5, move_budget: int = 0,
                  max_moves: int = 40, move_kernel: str = "rwm", hmc_steps: int = 4,
-                 hmc_radial: int = 1, move_space: str = "span") -> None:
+                 hmc_radial: int = 1, move_space: str = "span", imh_moves: int = 2,
+                 imh_walk: int = 6) -> None:
         super().__init__(dim, n_particles, beta, likelihood, rng or np.random.default_rng())
         if move_kernel not in MOVE_KERNELS:
             raise ValueError(f"move_kernel must be one of {MOVE_KERNELS}, not {move_kernel!r}")
@@ -214,6 +220,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
             raise ValueError(f"hmc_steps must be >= 1 and hmc_radial >= 0, not {hmc_steps} "
                              f"and {hmc_radial}")
         self.hmc_steps, self.hmc_radial = int(hmc_steps), int(hmc_radial)
+        if imh_moves < 0 or imh_walk < 0:
+            raise ValueError(f"imh_moves and imh_walk must be >= 0, not {imh_moves} and "
+                             f"{imh_walk}")
+        self.imh_moves, self.imh_walk = int(imh_moves), int(imh_walk)
         #: MALA's step, relative to 1.65 d^(-1/6) (adapted toward 45-70 % acceptance)
         self.mala_scale = 1.0
         #: HMC's leapfrog step, relative to ``hmc_step`` d^(-1/4) (adapted toward
@@ -264,14 +274,26 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # a move costs about (t + 10) query-replays: spend the budget, at least n_moves
         moves = max(self.n_moves, min(self.max_moves, self.move_budget // (t + 10)))
         stored = self._stored_rankings(history, t)
-        if self.move_kernel == "rwm" and self.move_space == "span" and stored.single:
+        independent = self.move_kernel == "imh" and stored.single
+        if independent:  # every phase alike: the independence moves, then the walk's
+            moves = self.imh_walk
+        if self.move_kernel in ("rwm", "imh") and self.move_space == "span" and stored.single:
             span = stored.in_span()
             if span is not None:
-                self.last_acceptance = self._move_in_span(w, ll, *span, moves) / moves
+                accepted = self._move_in_span(w, ll, *span, moves, independent)
+                self.last_acceptance = accepted / max(moves + independent * self.imh_moves, 1)
                 self.particles, self._ll = w, ll
                 return
+        if independent:
+            accepted = self._move_independent(w, ll, stored, self.imh_moves)
+            if moves:
+                steps = self._step_set(_covariance(w), "steps")
+                accepted += self._move_single(w, ll, stored, steps, moves)
+            self.last_acceptance = accepted / max(moves + self.imh_moves, 1)
+            self.particles, self._ll = w, ll
+            return
         cov = _covariance(w)
-        if self.move_kernel != "rwm" and stored.incremental:  # (single implies incremental)
+        if self.move_kernel in ("mala", "hmc") and stored.incremental:  # (single: incremental)
             move = self._move_mala if self.move_kernel == "mala" else self._move_hmc
             self.last_acceptance = move(w, ll, stored, np.linalg.cholesky(cov), moves) / moves
             self.particles, self._ll = w, ll
@@ -375,8 +397,81 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         w[:] = pos
         return accepted
 
+    def _move_independent(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
+                          moves: int, outer: float = 0.0) -> float:
+        """``moves`` independence Metropolis-Hastings moves of particles ``w`` whose
+        log-likelihoods are ``ll`` (both updated in place, single precision; needs
+        ``stored.single``): proposals from N(mu, Sigma), the particles' own mean and
+        covariance (Chopin 2002), accepted with probability min(1, pi(y) q(x) / (pi(x)
+        q(y))). The prior is the unit ball times ``(1 - |w|^2) ** outer``. Returns the sum
+        of the moves' acceptance rates.
+
+        One set of N standard normal rows z is drawn per phase. At move k particle i is
+        proposed mu + L S_k P_k z_(i + k mod N), L the Cholesky root of Sigma, P_k a random
+        permutation of the coordinates and S_k random signs, both drawn afresh each move
+        and folded into L (one d x d matrix). S_k P_k z is standard normal, and a particle
+        is never proposed the same row twice in a phase, so each particle's proposal is
+        independent of its current state: every particle's chain is an exact independence
+        sampler, at the cost of one set of normals a phase, not one a move; no two
+        particles are proposed the same point."""
+        n, d = w.shape
+        w64 = np.asarray(w, dtype=float)
+        mu = w64.mean(axis=0)
+        root = np.linalg.cholesky(_covariance(w64))
+        # log q of the current positions, up to the constant every log q shares
+        lq32 = (-0.5 * einsum_norms(np.linalg.solve(root, (w64 - mu).T).T)).astype(np.float32)
+        pos, ll32, mu32 = w.astype(np.float32), ll.astype(np.float32), mu.astype(np.float32)
+        pool = workspace32("imh_pool", n, d)
+        np.copyto(pool, standard_normal32(self.rng, n * d).reshape(n, d))
+        norms = squared_norms if d >= 32 else einsum_norms
+        pool_lq = norms(pool)
+        pool_lq *= np.float32(-0.5)
+        images, prop = workspace32("imh_images", n, d), workspace32("prop", n, d)
+        inner, mixed = workspace32("inner", n, d), np.empty((d, d))
+        if outer:  # the log prior, kept as the log-likelihood is (-inf on the sphere)
+            c32 = np.float32(outer)
+            with np.errstate(divide="ignore"):  # (|w| > 1 by rounding: as on the sphere)
+                lp32 = c32 * np.log1p(-np.minimum(norms(pos), 1.0))
+        accepted = 0.0
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            for k in range(moves):
+                # column j of L times s_j acts on coordinate perm[j] of z: mixed z = L S P z
+                signs = self.rng.integers(0, 2, d) * 2.0 - 1.0
+                mixed[:, self.rng.permutation(d)] = root * signs
+                np.matmul(pool, mixed.T.astype(np.float32), out=images)
+                images += mu32
+                shift = k % n  # particle i is proposed row i + k
+                prop[: n - shift] = images[shift:]
+                prop[n - shift:] = images[:shift]
+                sq = norms(prop)
+                scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
+                ll_prop = stored.loglik_single(
+                    np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                lq_prop = pool_lq[(scored + shift) % n]
+                gain = ll_prop - ll32[scored]
+                gain += lq32[scored]
+                gain -= lq_prop
+                if outer:  # (on the sphere: -inf, or nan, never accepted)
+                    lp_prop = np.log1p(-sq[scored])
+                    lp_prop *= c32
+                    gain -= lp32[scored]
+                    gain += lp_prop
+                log_u = self.rng.random(len(scored), dtype=np.float32)
+                log_u += np.float32(1e-30)
+                local = np.flatnonzero(np.log(log_u, out=log_u) < gain)
+                take = scored[local]
+                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
+                ll32[take] = ll_prop[local]
+                lq32[take] = lq_prop[local]
+                if outer:
+                    lp32[take] = lp_prop[local]
+                accepted += len(take) / n
+        ll[:] = ll32
+        w[:] = pos
+        return accepted
+
     def _move_in_span(self, w: np.ndarray, ll: np.ndarray, basis: np.ndarray,
-                      stored: _StoredRankings, moves: int) -> float:
+                      stored: _StoredRankings, moves: int, independent: bool = False) -> float:
         """Random-walk moves of particles ``w`` (updated in place, ``ll`` with them) in the
         span of the stored queries' item differences: ``basis`` (d, d) orthonormal, its
         first m columns holding that span (m < d), the rest orthogonal to it.
@@ -386,7 +481,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         ball of radius sqrt(1 - |a|^2) orthogonal to the span: the walk moves a (m
         coordinates, steps scaled 2.38^2 / m) and the rest is then drawn exactly, so the
         directions no ranking has reached mix at once. ``stored`` is in basis coordinates
-        (:meth:`_StoredRankings.in_span`). Returns the sum of the moves' acceptance rates."""
+        (:meth:`_StoredRankings.in_span`). ``independent``: ``imh_moves`` independence
+        moves of a first (:meth:`_move_independent`). Returns the sum of the moves'
+        acceptance rates."""
         n, d = w.shape
         m = stored.relative.shape[1]
         basis32 = basis.astype(np.float32)
@@ -394,8 +491,12 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # moves the first m, the rest are drawn afresh
         coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
         a = coords[:, :m]
-        steps = self._step_set(_covariance(a.astype(float)), "span_steps")
-        accepted = self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
+        accepted = 0.0
+        if independent:
+            accepted = self._move_independent(a, ll, stored, self.imh_moves, outer=(d - m) / 2)
+        if moves:
+            steps = self._step_set(_covariance(a.astype(float)), "span_steps")
+            accepted += self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
         # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
         # orthogonal complement's own coordinates
         rest = coords[:, m:]
@@ -642,12 +743,14 @@ def make_belief(kind: str, dim: int, beta: float, rng: np.random.Generator, *,
                 n_particles: int, likelihood: str, n_moves: int = 8,
                 resample_below: float = 0.5, move_budget: int = 0,
                 move_kernel: str = "rwm", hmc_steps: int = 4,
-                hmc_radial: int = 1, move_space: str = "span") -> _ParticleBelief:
+                hmc_radial: int = 1, move_space: str = "span", imh_moves: int = 2,
+                imh_walk: int = 6) -> _ParticleBelief:
     """The belief named ``kind`` ("smc" or "importance")."""
     if kind == "smc":
         return SMCBelief(dim, n_particles, beta, likelihood, rng, n_moves, resample_below,
                          move_budget, move_kernel=move_kernel, hmc_steps=hmc_steps,
-                         hmc_radial=hmc_radial, move_space=move_space)
+                         hmc_radial=hmc_radial, move_space=move_space, imh_moves=imh_moves,
+                         imh_walk=imh_walk)
     if kind == "importance":
         return ImportanceBelief(dim, n_particles, beta, likelihood, rng)
     raise ValueError(f"belief must be 'smc' or 'importance', not {kind!r}")

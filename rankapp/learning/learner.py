@@ -68,7 +68,8 @@ class PreferenceLearner:
                                   n_moves=cfg.n_moves, resample_below=cfg.resample_below,
                                   move_budget=cfg.move_budget, move_kernel=cfg.move_kernel,
                                   hmc_steps=cfg.hmc_steps, hmc_radial=cfg.hmc_radial,
-                                  move_space=cfg.move_space)
+                                  move_space=cfg.move_space, imh_moves=cfg.imh_moves,
+                                  imh_walk=cfg.imh_walk)
         cand = self.candidates
         cand_sq = None if cand is None else einsum_norms(cand)
         if cand_sq is not None:

@@ -29,7 +29,10 @@ class LearnerConfig:
     n_moves, move_budget: Metropolis moves after each resampling: at least ``n_moves``, and
         up to ``move_budget / (rounds + 10)`` (max 40): more while few rankings make moves
         cheap, so every round costs about the same as the last.
-    move_kernel: the SMC belief's moves: "rwm" (random-walk Metropolis), "mala"
+    move_kernel: the SMC belief's moves: "imh" (the default: ``imh_moves`` independence
+        moves, proposals from a Gaussian fitted to the particles, then ``imh_walk``
+        random-walk moves, every phase), "rwm" (random-walk Metropolis only, ``n_moves`` /
+        ``move_budget`` a phase: the moves before the eighth round bit for bit), "mala"
         (Metropolis-adjusted Langevin, preconditioned by the particles' covariance) or "hmc"
         (Hamiltonian trajectories that reflect off the unit sphere, as many per phase as
         the random walk's moves: set ``n_moves`` / ``move_budget`` for fewer).
@@ -84,7 +87,9 @@ class LearnerConfig:
     n_moves: int = 8
     move_budget: int = 320
     resample_below: float = 0.5
-    move_kernel: str = "rwm"
+    move_kernel: str = "imh"
+    imh_moves: int = 2
+    imh_walk: int = 6
     hmc_steps: int = 4
     hmc_radial: int = 1
     move_space: str = "span"

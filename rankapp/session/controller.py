@@ -61,6 +61,9 @@ if TYPE_CHECKING:
     from rankapp.learning import PreferenceLearner
 
 DEFAULT_LEARNER_OPTIONS: dict[str, float] = {"beta": 10.0, "sigma0": 0.5}
+#: learner options a session written before they were recorded was run with: such a session
+#: replays with these (the random-walk moves of rankapp 0.3.0 before the independence moves)
+RECORDED_SINCE: dict[str, str] = {"move_kernel": "rwm"}
 DEFAULT_RENDER_ROOT = Path("renders")
 #: events after which session.json records how far the log goes (see store.read_session)
 STATE_EVENTS = frozenset({"start", "resume", "ranking", "undo", "skip", "favorite", "end"})
@@ -102,11 +105,25 @@ def compatibility_problems(config: dict[str, Any], dataset: Dataset) -> list[str
     return problems
 
 
+def recorded_learner(learner_options: dict[str, Any] | None) -> dict[str, Any]:
+    """A new session's ``learner`` entry: beta, sigma0 and the learner options, with the
+    current default of each of :data:`RECORDED_SINCE` written out, so the session replays
+    with the moves it was run with after a later default changes."""
+    from rankapp.learning.presets import LearnerConfig
+
+    learner = {**DEFAULT_LEARNER_OPTIONS, **(learner_options or {})}
+    defaults = LearnerConfig()
+    learner["options"] = {**{k: getattr(defaults, k) for k in RECORDED_SINCE},
+                          **(learner.get("options") or {})}
+    return learner
+
+
 def new_learner(config: dict[str, Any], dataset: Dataset) -> PreferenceLearner:
     """A fresh PreferenceLearner for a session's config, over the dataset's features."""
     from rankapp.learning import PreferenceLearner
 
     opts = {**DEFAULT_LEARNER_OPTIONS, **config.get("learner", {})}
+    opts["options"] = {**RECORDED_SINCE, **(opts.get("options") or {})}
     try:
         return PreferenceLearner(
             dim=int(dataset.features.shape[1]),
@@ -267,7 +284,7 @@ class SessionController:
             "feature_method": ds.feature_method,
             "dataset_size": len(ds),
             "feature_dim": int(ds.features.shape[1]),
-            "learner": {**DEFAULT_LEARNER_OPTIONS, **(learner_options or {})},
+            "learner": recorded_learner(learner_options),
             "render": bool(render),
             "rankapp_version": __version__,
             "created": now_iso(),

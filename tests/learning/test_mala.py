@@ -109,7 +109,7 @@ def check_phase_keeps_posterior(belief: SMCBelief, stored: _StoredRankings, mean
 
 
 def test_option_reaches_the_belief_and_learns_at_d32() -> None:
-    assert LearnerConfig().move_kernel == "rwm"  # the default is unchanged
+    assert LearnerConfig().move_kernel == "imh"  # the default: independence moves
     options = parse_options(["move_kernel=mala"])
     learner = PreferenceLearner(dim=32, sampler="cmaes-ig", query_size=4, seed=0,
                                 options=options)
