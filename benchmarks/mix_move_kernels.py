@@ -1,8 +1,10 @@
-"""Mixing per CPU ms of the SMC belief's move kernels (random-walk Metropolis, MALA and
-Hamiltonian moves that reflect off the unit sphere).
+"""Mixing per CPU ms of the SMC belief's move kernels (random-walk Metropolis, independence
+moves followed by random-walk ones, MALA and Hamiltonian moves that reflect off the unit
+sphere).
 
     python benchmarks/mix_move_kernels.py [--dim 32] [--users 3] [--rounds 1 5 15 30]
-        [--kernels rwm mala hmc] [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8]
+        [--kernels rwm imh mala hmc] [--rwm-moves 2 4 8 16 29] [--mala-moves 1 2 4 8]
+        [--imh-walk 0 2 4 6 8] [--imh-moves 2]
         [--hmc-moves 1 2 4] [--hmc-steps 4] [--hmc-radial 1] [--hmc-step 1.0] [--repeat 3]
         [--mala-acceptance LOW HIGH] [--hmc-acceptance LOW HIGH]
 
@@ -49,7 +51,8 @@ def captured_states(dim: int, user: int, rounds: list[int]) -> dict[int, SMCBeli
     (rankings told, or the next round that resamples) starts: deep copies."""
     rng = np.random.default_rng(1000 + user)
     w = sample_w_star(dim, rng)
-    learner = PreferenceLearner(dim=dim, sampler="cmaes-ig", query_size=4, seed=user)
+    learner = PreferenceLearner(dim=dim, sampler="cmaes-ig", query_size=4, seed=user,
+                                options={"move_kernel": "rwm"})  # (the states as before)
     belief = learner.belief
     states: dict[int, SMCBelief] = {}
     original = belief._resample_move
@@ -71,7 +74,10 @@ def captured_states(dim: int, user: int, rounds: list[int]) -> dict[int, SMCBeli
 
 #: the HMC settings of the run (``--hmc-steps``, ``--hmc-radial``), set on every copy
 _HMC: dict[str, int] = {}
-_SCALES = {"mala": ("mala_scale",), "hmc": ("hmc_scale", "radial_scale"), "rwm": ()}
+_SCALES = {"mala": ("mala_scale",), "hmc": ("hmc_scale", "radial_scale"), "rwm": (),
+           "imh": ()}
+#: independence moves a phase of kernel "imh" makes before its k random-walk ones
+_IMH: dict[str, int] = {"imh_moves": 2}
 
 
 def _warmed_scales(state: SMCBelief, kernel: str, moves: int = 40) -> dict[str, float]:
@@ -81,8 +87,9 @@ def _warmed_scales(state: SMCBelief, kernel: str, moves: int = 40) -> dict[str, 
     b = copy.deepcopy(state)
     b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
     b.rng = np.random.default_rng(12345)
-    for name, value in _HMC.items():
+    for name, value in (_HMC | _IMH).items():
         setattr(b, name, value)
+    b.imh_walk = moves
     b._resample_move()
     return {name: getattr(b, name) for name in _SCALES[kernel]}
 
@@ -97,8 +104,9 @@ def phase(state: SMCBelief, kernel: str, moves: int, repeat: int) -> dict[str, f
     for _ in range(repeat):
         b = copy.deepcopy(state)
         b.move_kernel, b.n_moves, b.max_moves, b.move_budget = kernel, moves, moves, 0
-        for name, value in (scales | _HMC).items():
+        for name, value in (scales | _HMC | _IMH).items():
             setattr(b, name, value)
+        b.imh_walk = moves  # (kernel "imh": k random-walk moves after the independence ones)
         t0 = time.process_time()
         b._resample_move()
         best = min(best, time.process_time() - t0)
@@ -137,7 +145,11 @@ def main() -> None:
     ap.add_argument("--hmc-acceptance", type=float, nargs=2, default=None,
                     metavar=("LOW", "HIGH"), help="HMC's acceptance band (default 0.6 0.85)")
     ap.add_argument("--kernels", nargs="+", default=["rwm", "mala", "hmc"],
-                    choices=["rwm", "mala", "hmc"])
+                    choices=["rwm", "imh", "mala", "hmc"])
+    ap.add_argument("--imh-walk", type=int, nargs="+", default=[0, 2, 4, 6, 8],
+                    help="kernel imh: random-walk moves after the independence ones")
+    ap.add_argument("--imh-moves", type=int, default=2,
+                    help="kernel imh: independence moves a phase")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--mala-acceptance", type=float, nargs=2, default=None,
                     metavar=("LOW", "HIGH"), help="MALA's acceptance band (default 0.45 0.7)")
@@ -148,8 +160,10 @@ def main() -> None:
         SMCBelief.hmc_acceptance = tuple(args.hmc_acceptance)
     SMCBelief.hmc_step = args.hmc_step
     _HMC.update(hmc_steps=args.hmc_steps, hmc_radial=args.hmc_radial)
-    kernels = [k for k in ("rwm", "mala", "hmc") if k in args.kernels or k == "rwm"]
-    ks_of = {"rwm": args.rwm_moves, "mala": args.mala_moves, "hmc": args.hmc_moves}
+    _IMH.update(imh_moves=args.imh_moves)
+    kernels = [k for k in ("rwm", "imh", "mala", "hmc") if k in args.kernels or k == "rwm"]
+    ks_of = {"rwm": args.rwm_moves, "mala": args.mala_moves, "hmc": args.hmc_moves,
+             "imh": args.imh_walk}
     states = [captured_states(args.dim, u, args.rounds) for u in range(args.users)]
     print(f"d = {args.dim}, {args.users} users; per kernel and moves k: CPU ms of the phase, "
           "mean squared whitened jump, moved, corr(w0, wk) on the mean's direction / "

@@ -284,11 +284,11 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 self.last_acceptance = accepted / max(moves + independent * self.imh_moves, 1)
                 self.particles, self._ll = w, ll
                 return
-        if independent:
-            accepted = self._move_independent(w, ll, stored, self.imh_moves)
+        if independent:  # (the walk's steps from the same covariance: still symmetric)
+            cov = _covariance(w)
+            accepted = self._move_independent(w, ll, stored, self.imh_moves, cov)
             if moves:
-                steps = self._step_set(_covariance(w), "steps")
-                accepted += self._move_single(w, ll, stored, steps, moves)
+                accepted += self._move_single(w, ll, stored, self._step_set(cov, "steps"), moves)
             self.last_acceptance = accepted / max(moves + self.imh_moves, 1)
             self.particles, self._ll = w, ll
             return
@@ -398,13 +398,13 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         return accepted
 
     def _move_independent(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
-                          moves: int, outer: float = 0.0) -> float:
+                          moves: int, cov: np.ndarray, outer: float = 0.0) -> float:
         """``moves`` independence Metropolis-Hastings moves of particles ``w`` whose
         log-likelihoods are ``ll`` (both updated in place, single precision; needs
         ``stored.single``): proposals from N(mu, Sigma), the particles' own mean and
-        covariance (Chopin 2002), accepted with probability min(1, pi(y) q(x) / (pi(x)
-        q(y))). The prior is the unit ball times ``(1 - |w|^2) ** outer``. Returns the sum
-        of the moves' acceptance rates.
+        covariance ``cov`` (Chopin 2002), accepted with probability min(1, pi(y) q(x) /
+        (pi(x) q(y))). The prior is the unit ball times ``(1 - |w|^2) ** outer``. Returns
+        the sum of the moves' acceptance rates.
 
         One set of N standard normal rows z is drawn per phase. At move k particle i is
         proposed mu + L S_k P_k z_(i + k mod N), L the Cholesky root of Sigma, P_k a random
@@ -417,9 +417,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         n, d = w.shape
         w64 = np.asarray(w, dtype=float)
         mu = w64.mean(axis=0)
-        root = np.linalg.cholesky(_covariance(w64))
-        # log q of the current positions, up to the constant every log q shares
-        lq32 = (-0.5 * einsum_norms(np.linalg.solve(root, (w64 - mu).T).T)).astype(np.float32)
+        root = np.linalg.cholesky(cov)
+        # log q of the current positions, up to the constant every log q shares (by the
+        # inverse root: np.linalg.solve of 1000 right-hand sides costs 20x more here)
+        lq32 = (-0.5 * einsum_norms((w64 - mu) @ np.linalg.inv(root).T)).astype(np.float32)
         pos, ll32, mu32 = w.astype(np.float32), ll.astype(np.float32), mu.astype(np.float32)
         pool = workspace32("imh_pool", n, d)
         np.copyto(pool, standard_normal32(self.rng, n * d).reshape(n, d))
@@ -491,11 +492,12 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # moves the first m, the rest are drawn afresh
         coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
         a = coords[:, :m]
-        accepted = 0.0
+        accepted, cov = 0.0, _covariance(a.astype(float))
         if independent:
-            accepted = self._move_independent(a, ll, stored, self.imh_moves, outer=(d - m) / 2)
+            accepted = self._move_independent(a, ll, stored, self.imh_moves, cov,
+                                              outer=(d - m) / 2)
         if moves:
-            steps = self._step_set(_covariance(a.astype(float)), "span_steps")
+            steps = self._step_set(cov, "span_steps")
             accepted += self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
         # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
         # orthogonal complement's own coordinates
