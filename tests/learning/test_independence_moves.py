@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rankapp.learning import LearnerConfig, PreferenceLearner
-from rankapp.learning.belief import ImportanceBelief, SMCBelief
-from tests.learning.test_span_moves import told
+from rankapp.learning.belief import SMCBelief
+from tests.learning.test_span_moves import reference_posterior, told
 
 
 @pytest.mark.parametrize(("d", "t"), [(6, 5), (32, 2)])
@@ -24,9 +24,7 @@ def test_independence_moves_alone_keep_the_posterior(d: int, t: int) -> None:
     beta = 3.0
     history, _ = told(np.random.default_rng(2), t, d)
     queries = history.reshape(4, t, d).transpose(1, 0, 2)  # already best first
-    reference = ImportanceBelief(d, 300_000, beta, "ranking", np.random.default_rng(3))
-    for q in queries:
-        reference.update(q, np.arange(4))
+    reference = reference_posterior(queries, beta)
     means, norms, acceptance = [], [], []
     for seed in range(4):
         smc = SMCBelief(d, 4000, beta, "ranking", np.random.default_rng(10 + seed),

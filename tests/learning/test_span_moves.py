@@ -17,6 +17,15 @@ def told(rng: np.random.Generator, t: int, d: int) -> tuple[np.ndarray, np.ndarr
     return ordered.transpose(1, 0, 2).reshape(-1, d), w_star
 
 
+def reference_posterior(queries: np.ndarray, beta: float) -> ImportanceBelief:
+    """A 300k-particle importance sampler told ``queries`` (t, 4, d), each best first."""
+    reference = ImportanceBelief(queries.shape[2], 300_000, beta, "ranking",
+                                 np.random.default_rng(3))
+    for q in queries:
+        reference.update(q, np.arange(4))
+    return reference
+
+
 @pytest.mark.parametrize("likelihood", ["ranking", "top"])
 def test_rankings_in_span_coordinates_score_as_in_the_full_space(likelihood: str) -> None:
     d, t = 32, 5  # 15 differences: 16 coordinates
@@ -54,9 +63,7 @@ def test_span_moves_keep_the_posterior_including_the_unseen_directions(d: int) -
     rng = np.random.default_rng(2)
     history, w_star = told(rng, 2, d)
     queries = history.reshape(4, 2, d).transpose(1, 0, 2)  # already best first
-    reference = ImportanceBelief(d, 300_000, beta, "ranking", np.random.default_rng(3))
-    for q in queries:
-        reference.update(q, np.arange(4))
+    reference = reference_posterior(queries, beta)
     means, norms, outside = [], [], []
     for seed in range(4):
         smc = SMCBelief(d, 4000, beta, "ranking", np.random.default_rng(10 + seed),
