@@ -46,14 +46,20 @@ class RationalityEstimate:
     estimate follows the learner as its direction improves.
     """
 
-    def __init__(self, scales: np.ndarray = SCALES, window: int = 10) -> None:
+    def __init__(self, scales: np.ndarray = SCALES, window: int = 10,
+                 per_reference: bool = False) -> None:
         self.scales = np.asarray(scales, dtype=float)
         self.window = int(window)
+        #: keep every reference user's score, not only their mean (:meth:`reference_scales`)
+        self.per_reference = bool(per_reference)
         #: each (S,): log predictive probability of one told ranking under every scale (the
         #: last ``window`` rankings: older ones are never read again)
         self._predictive: list[np.ndarray] = []
         #: each (S,): the same, averaged over the reference users' rankings of that query
         self._reference: list[np.ndarray] = []
+        #: each (S, K): every reference user's own score of that query (the K columns of one
+        #: round are K independent draws of what a consistent user's ranking scores)
+        self._reference_each: list[np.ndarray] = []
         self._rounds = 0
 
     def observe(self, features: np.ndarray, ranking: np.ndarray, directions: np.ndarray | None,
@@ -81,12 +87,22 @@ class RationalityEstimate:
             # the user's ranking and the distinct ones in one batch: (S, 1 + distinct)
             scored = self._log_predictive(np.concatenate([ordered[None], x[order[first]]]),
                                           directions)
+            each = scored[:, 1 + np.array(which)]
             self._predictive.append(scored[:, 0].copy())
-            self._reference.append(scored[:, 1 + np.array(which)].mean(axis=1))
+            self._reference.append(each.mean(axis=1))
+            if self.__dict__.get("per_reference"):
+                self._each().append(each)
         self._rounds += 1
         if self.window > 0:  # log_posterior reads only the last window
-            for kept in (self._predictive, self._reference):
+            for kept in (self._predictive, self._reference, self._each()):
                 del kept[: -self.window]
+
+    def _each(self) -> list[np.ndarray]:
+        """:attr:`_reference_each` (made empty for a learner pickled before it existed)."""
+        each = self.__dict__.get("_reference_each")
+        if each is None:
+            each = self._reference_each = []
+        return each
 
     def _log_predictive(self, ordered: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """log mean_m p(ranking | s * direction_m) for every scale s: ``ordered`` (n, d) one
@@ -150,7 +166,7 @@ class RationalityEstimate:
     def rounds(self) -> int:
         return self._rounds
 
-    def _kept(self) -> tuple[dict[bool, float], dict[bool, np.ndarray]]:
+    def _kept(self) -> tuple[dict[bool, float], dict[bool | str, np.ndarray]]:
         """The scales and log posteriors read from the told rankings, kept until the next
         one (a cmaes-ig round reads the scales four times and the posteriors up to four)."""
         stamp = (self._rounds, len(self._predictive), len(self._reference), self.window)
@@ -183,6 +199,40 @@ class RationalityEstimate:
             p = np.exp(self.log_posterior(reference))
             kept[reference] = float(np.exp(p @ np.log(self.scales)))
         return kept[reference]
+
+    def reference_scales(self) -> np.ndarray:
+        """Every reference user's own scale (K,), sorted: the posterior geometric mean of s
+        from that user's column of the window's scores, as :meth:`scale` reads the user's
+        (kept only with ``per_reference``).
+        Under the hypothesis that the user is as consistent as the belief's draws, the
+        user's scale is one more draw of this distribution, so its low end is how low a
+        consistent user reads by chance. Empty before any reference (and without
+        ``per_reference``). Read-only."""
+        kept = self._kept()[1]
+        if "each" not in kept:
+            recent = self._each()[-self.window:]
+            if not recent:
+                out = np.empty(0)
+            else:
+                lp = np.sum(recent, axis=0)  # (S, K) summed over the rankings
+                lp = np.exp(lp - lp.max(axis=0))
+                lp /= lp.sum(axis=0)
+                out = np.sort(np.exp(np.log(self.scales) @ lp))
+            out.setflags(write=False)
+            kept["each"] = out
+        return kept["each"]
+
+    def floor_consistency(self, rank: int) -> float:
+        """The user's scale over the ``rank``-th lowest of the reference users' own scales
+        (:meth:`reference_scales`; 1 is the lowest): below 1 only for a user who reads
+        less consistent than all but ``rank - 1`` of K consistent users do by chance, so
+        about rank / (K + 1) of a consistent user's rounds, where :meth:`consistency` (the
+        ratio to the reference users' pooled scale, their middle) is below 1 in about
+        half. 1 before any reference (and with fewer than ``rank`` reference users)."""
+        ref = self.reference_scales()
+        if len(ref) < rank or rank < 1:
+            return 1.0
+        return self.scale() / float(ref[rank - 1])
 
     def inconsistency_probability(self) -> float:
         """P(s < s_ref): the posterior probability that the user ranks less consistently than

@@ -60,6 +60,16 @@ class LearnerConfig:
         one ``noise_reference`` consistent users drawn from the belief would give
         (``rankapp.learning.noise``; ``noise_samples`` belief draws score each ranking).
         None: no noise adaptation (neither widening nor tempering).
+    spread_rank: None (the default) or j: c is read against the j-th lowest of the
+        reference users' own scales instead of their pooled scale
+        (``RationalityEstimate.floor_consistency``): c < 1 then says the user reads less
+        consistent than all but j - 1 of K consistent users do by chance, where the pooled
+        ratio reads below 1 in 20-40 % of an argmax user's rounds at d = 32. Measured with
+        spread_consistency 1.5 and spread_first 2.25 (docs/learning.md, "A noise factor
+        judged against the reference users' spread"); off by default.
+    spread_first: the noise factor of the first query, before any ranking to judge the
+        user by (None: the rule's own, 1 with the pooled c).
+    temper_rank: as spread_rank, for the tempering's c (None: the pooled c).
     spread_tell: what CMA-ES is told of a widened query: "shrunk" (each shown point pulled
         back toward its mean by the noise factor: the point its own distribution would have
         drawn, ranked the same under any linear reward) or "shown" (the points as shown,
@@ -103,6 +113,9 @@ class LearnerConfig:
     spread_consistency: float | None = 1.0
     spread_power: float = 2.0
     spread_max: float = 5.0
+    spread_rank: int | None = None
+    spread_first: float | None = None
+    temper_rank: int | None = None
     spread_tell: str = "shrunk"
     noise_window: int = 10
     noise_scales: int = 11

@@ -238,3 +238,52 @@ def test_the_posteriors_are_kept_until_the_next_ranking_only() -> None:
     fresh._rounds = est.rounds
     np.testing.assert_array_equal(est.log_posterior(), fresh.log_posterior())
     assert est.log_posterior() is not first
+
+
+def test_reference_scales_are_each_reference_users_own_scale() -> None:
+    """reference_scales() (sorted) equals the scales of K estimates, each told one
+    reference user's rankings as its user's (the same draws scoring them)."""
+    rng = np.random.default_rng(8)
+    d, k = 6, 5
+    centre = np.ones(d) / np.sqrt(d)
+    est = RationalityEstimate(np.logspace(-1, 2, 11), window=4, per_reference=True)
+    alone = [RationalityEstimate(np.logspace(-1, 2, 11), window=4) for _ in range(k)]
+    assert len(est.reference_scales()) == 0 and est.floor_consistency(1) == 1.0
+    for _ in range(7):
+        x = rng.uniform(-1, 1, (4, d))
+        draws = _spread_draws(centre, 0.4, rng, 64 + k)
+        est.observe(x, rng.permutation(4), draws[k:], draws[:k])
+        for j, e in enumerate(alone):
+            e.observe(x, np.argsort(-(x @ draws[j]), kind="stable"), draws[k:])
+    want = np.sort([e.scale() for e in alone])
+    np.testing.assert_allclose(est.reference_scales(), want, rtol=1e-6)
+    assert est.floor_consistency(2) == pytest.approx(est.scale() / want[1])
+    assert est.floor_consistency(k + 1) == 1.0  # fewer reference users than the rank
+
+
+def test_floor_consistency_rarely_reads_a_consistent_user_low_and_a_noisy_one_always() -> None:
+    """Queries of near-tied items under an uncertain belief (d = 16, 24 users): a user as
+    consistent as the belief's draws reads c < 1 in about 40 % of its rounds (the pooled
+    ratio is as noisy as one reference user's scale), below the third-lowest of 16
+    reference users in under 20 % (3 / 17 if its rankings were independent; they share
+    one truth); a rationality-1 user reads below it in nearly every round."""
+    d = 16
+    centre = np.ones(d) / np.sqrt(d)
+    pooled, floor, noisy = [], [], []
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        w = _spread_draws(centre, 0.3, rng, 1)[0]
+        ok = RationalityEstimate(np.logspace(-1, 2, 11), window=10, per_reference=True)
+        bad = RationalityEstimate(np.logspace(-1, 2, 11), window=10, per_reference=True)
+        for t in range(30):
+            x = 0.3 * rng.uniform(-1, 1, d) + 0.3 * rng.standard_normal((4, d))
+            draws = _spread_draws(centre, 0.3, rng, 256 + 16)
+            ok.observe(x, np.argsort(-(x @ w)), draws[16:], draws[:16])
+            bad.observe(x, _pl_ranking(x @ w, rng), draws[16:], draws[:16])
+            if t >= 5:
+                pooled.append(ok.consistency() < 1)
+                floor.append(ok.floor_consistency(3) < 1)
+                noisy.append(bad.floor_consistency(3) < 1)
+    assert np.mean(pooled) > 0.3
+    assert np.mean(floor) < min(0.25, 0.6 * np.mean(pooled))
+    assert np.mean(noisy) > 0.9

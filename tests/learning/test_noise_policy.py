@@ -72,3 +72,26 @@ def test_a_coin_flipping_user_gets_a_wide_pool_and_a_tempered_belief() -> None:
     spreads, betas = _session("random")
     assert min(spreads[-10:]) > 3.0
     assert max(betas[-10:]) < 5.0
+
+
+_FLOOR = {"spread_rank": 4, "spread_consistency": 1.5}
+
+
+def test_the_floor_rule_widens_nothing_before_the_first_ranking() -> None:
+    """spread_rank: no reference users yet, so the first query is CMA-ES's own (the
+    shipped rule's c = 1 gives the same with spread_consistency 1)."""
+    learner = PreferenceLearner(dim=8, seed=2, options=_FLOOR)
+    learner.ask()
+    assert learner.sampler.spread == 1.0
+
+
+def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper() -> None:
+    """d = 16: the pooled c widens a consistent user's pool in a third of its rounds (a
+    noisy ratio), c against the third-lowest reference user's scale in almost none; a
+    coin flipper is widened either way."""
+    pooled, _ = _session("consistent", dim=16)
+    floor, _ = _session("consistent", dim=16, options={"spread_rank": 3})
+    assert np.mean(np.array(pooled[5:]) > 1.0) > 0.3
+    assert np.mean(np.array(floor[5:]) > 1.0) < 0.1
+    flipper, _ = _session("random", dim=16, options={"spread_rank": 3})
+    assert np.mean(flipper[-10:]) > 4.0

@@ -29,8 +29,10 @@ class CMAESIGSampler(CMASampler):
 
     def __init__(self, ctx: SamplerContext) -> None:
         super().__init__(ctx)
-        self.noise = RationalityEstimate(np.logspace(-1.0, 2.0, ctx.config.noise_scales),
-                                         window=ctx.config.noise_window)
+        cfg = ctx.config
+        self.noise = RationalityEstimate(
+            np.logspace(-1.0, 2.0, cfg.noise_scales), window=cfg.noise_window,
+            per_reference=cfg.spread_rank is not None or cfg.temper_rank is not None)
         self.spread = 1.0
         # belief draws when the pending query was asked: reference users, then predictive
         self._draws: np.ndarray | None = None
@@ -61,18 +63,30 @@ class CMAESIGSampler(CMASampler):
     def pool_spread(self) -> float:
         """How much wider than CMA-ES's own distribution the IG pool is drawn:
         clip((spread_consistency / c) ** spread_power, 1, spread_max), c the user's
-        consistency (1 for a user as consistent as the belief's own draws)."""
+        consistency (1 for a user as consistent as the belief's own draws); with
+        ``spread_rank`` j, c is the user's scale over the j-th lowest reference user's
+        (1 before any ranking: no widening), and ``spread_first`` sets the first query's."""
         cfg = self.ctx.config
         if cfg.spread_consistency is None:
             return cfg.pool_spread
-        k = (cfg.spread_consistency / self.noise.consistency()) ** cfg.spread_power
+        if cfg.spread_first is not None and not self.noise.rounds:
+            k = cfg.spread_first  # no ranking yet to judge the user by
+        elif cfg.spread_rank is None:
+            k = (cfg.spread_consistency / self.noise.consistency()) ** cfg.spread_power
+        elif not len(self.noise.reference_scales()):  # no ranking yet: nothing to go on
+            k = 1.0
+        else:
+            k = (cfg.spread_consistency / self.noise.floor_consistency(cfg.spread_rank)
+                 ) ** cfg.spread_power
         return cfg.pool_spread * float(np.clip(k, 1.0, cfg.spread_max))
 
     def _clearly_inconsistent(self) -> bool:
         """c below ``temper_consistency`` and, with ``temper_evidence`` set, the posterior
         probability that the user is less consistent than the reference users above it."""
         cfg = self.ctx.config
-        if self.noise.consistency() >= cfg.temper_consistency:
+        c = (self.noise.consistency() if cfg.temper_rank is None
+             else self.noise.floor_consistency(cfg.temper_rank))
+        if c >= cfg.temper_consistency:
             return False
         p = cfg.temper_evidence
         return p is None or self.noise.inconsistency_probability() > p
