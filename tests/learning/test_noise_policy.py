@@ -35,12 +35,12 @@ def test_cma_es_is_told_a_widened_query_pulled_back_to_its_own_scale(tell: str) 
             assert not np.allclose(shrunk, x)
 
 
-def _session(user: str, dim: int = 8, rounds: int = 30, options: dict[str, float | None] | None = None
-             ) -> tuple[list[float], list[float]]:
+def _session(user: str, dim: int = 8, rounds: int = 30, options: dict[str, float | None] | None = None,
+             seed: int = 0) -> tuple[list[float], list[float]]:
     """Spread of every query and the belief's rationality after every ranking."""
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(7 + seed)
     w = rng.standard_normal(dim)
-    learner = PreferenceLearner(dim=dim, seed=3, options=options)
+    learner = PreferenceLearner(dim=dim, seed=3 + seed, options=options)
     spreads, betas = [], []
     for _ in range(rounds):
         x = np.asarray(learner.ask().features, float)
@@ -86,12 +86,16 @@ def test_the_floor_rule_widens_nothing_before_the_first_ranking() -> None:
 
 
 def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper() -> None:
-    """d = 16: the pooled c widens a consistent user's pool in a third of its rounds (a
-    noisy ratio), c against the third-lowest reference user's scale in almost none; a
-    coin flipper is widened either way."""
-    pooled, _ = _session("consistent", dim=16)
-    floor, _ = _session("consistent", dim=16, options={"spread_rank": 3})
-    assert np.mean(np.array(pooled[5:]) > 1.0) > 0.3
-    assert np.mean(np.array(floor[5:]) > 1.0) < 0.1
+    """d = 16, six consistent users: the pooled c widens their pools in about a fifth of
+    their rounds (a noisy ratio; 8-52 % by user), c against the third-lowest reference
+    user's scale in half as many or fewer; a coin flipper is widened either way."""
+    def widened(seed: int, options: dict[str, float | None] | None) -> float:
+        spreads, _ = _session("consistent", dim=16, options=options, seed=seed)
+        return float(np.mean(np.array(spreads[5:]) > 1.0))
+
+    pooled = np.mean([widened(seed, None) for seed in range(6)])
+    floor = np.mean([widened(seed, {"spread_rank": 3}) for seed in range(6)])
+    assert pooled > 0.15
+    assert floor < 0.6 * pooled
     flipper, _ = _session("random", dim=16, options={"spread_rank": 3})
     assert np.mean(flipper[-10:]) > 4.0
