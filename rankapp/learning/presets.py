@@ -29,7 +29,10 @@ class LearnerConfig:
     n_moves, move_budget: Metropolis moves after each resampling: at least ``n_moves``, and
         up to ``move_budget / (rounds + 10)`` (max 40): more while few rankings make moves
         cheap, so every round costs about the same as the last.
-    move_kernel: the SMC belief's moves: "rwm" (random-walk Metropolis), "mala"
+    move_kernel: the SMC belief's moves: "imh" (the default: ``imh_moves`` independence
+        moves, proposals from a Gaussian fitted to the particles, then ``imh_walk``
+        random-walk moves, every phase), "rwm" (random-walk Metropolis only, ``n_moves`` /
+        ``move_budget`` a phase: the moves before the eighth round bit for bit), "mala"
         (Metropolis-adjusted Langevin, preconditioned by the particles' covariance) or "hmc"
         (Hamiltonian trajectories that reflect off the unit sphere, as many per phase as
         the random walk's moves: set ``n_moves`` / ``move_budget`` for fewer).
@@ -60,6 +63,16 @@ class LearnerConfig:
         one ``noise_reference`` consistent users drawn from the belief would give
         (``rankapp.learning.noise``; ``noise_samples`` belief draws score each ranking).
         None: no noise adaptation (neither widening nor tempering).
+    spread_rank: None (the default) or j: c is read against the j-th lowest of the
+        reference users' own scales instead of their pooled scale
+        (``RationalityEstimate.floor_consistency``): c < 1 then says the user reads less
+        consistent than all but j - 1 of K consistent users do by chance, where the pooled
+        ratio reads below 1 in 20-40 % of an argmax user's rounds at d = 32. Measured with
+        spread_consistency 1.5 and spread_first 2.25 (docs/learning.md, "A noise factor
+        judged against the reference users' spread"); off by default.
+    spread_first: the noise factor of the first query, before any ranking to judge the
+        user by (None: the rule's own, 1 with the pooled c).
+    temper_rank: as spread_rank, for the tempering's c (None: the pooled c).
     spread_tell: what CMA-ES is told of a widened query: "shrunk" (each shown point pulled
         back toward its mean by the noise factor: the point its own distribution would have
         drawn, ranked the same under any linear reward) or "shown" (the points as shown,
@@ -84,7 +97,9 @@ class LearnerConfig:
     n_moves: int = 8
     move_budget: int = 320
     resample_below: float = 0.5
-    move_kernel: str = "rwm"
+    move_kernel: str = "imh"
+    imh_moves: int = 2
+    imh_walk: int = 6
     hmc_steps: int = 4
     hmc_radial: int = 1
     move_space: str = "span"
@@ -103,6 +118,9 @@ class LearnerConfig:
     spread_consistency: float | None = 1.0
     spread_power: float = 2.0
     spread_max: float = 5.0
+    spread_rank: int | None = None
+    spread_first: float | None = None
+    temper_rank: int | None = None
     spread_tell: str = "shrunk"
     noise_window: int = 10
     noise_scales: int = 11
