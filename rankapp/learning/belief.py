@@ -188,8 +188,8 @@ class SMCBelief(GradientMoves, _ParticleBelief):
     coordinates in their span and draws the rest of w exactly (:meth:`_move_in_span`).
     ``move_kernel="imh"`` makes each phase ``imh_moves`` independence moves, proposals drawn
     from a Gaussian fitted to the particles (:meth:`_move_independent`), then ``imh_walk``
-    random-walk moves, whatever the round: measured to forget its start 1.5-3.5x faster per
-    CPU ms than the random walk (docs/learning.md, "Independence moves").
+    random-walk moves, whatever the round: measured to forget its start 2-3x faster per CPU
+    ms than the random walk (docs/learning.md, "Independence moves").
     ``last_acceptance`` is the last phase's mean acceptance rate. The moves run in single
     precision (any particle whose utilities leave its range rescored in double; all of them
     in double when the stored queries' utilities could leave double's unshifted range), and
@@ -414,6 +414,8 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         independent of its current state: every particle's chain is an exact independence
         sampler, at the cost of one set of normals a phase, not one a move; no two
         particles are proposed the same point."""
+        if moves <= 0:  # (imh_moves=0: none of the set-up)
+            return 0.0
         n, d = w.shape
         w64 = np.asarray(w, dtype=float)
         mu = w64.mean(axis=0)
