@@ -7,6 +7,7 @@ import shlex
 from dataclasses import fields
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -14,6 +15,7 @@ from hypothesis import strategies as st
 from rankapp.cli import main
 from rankapp.learning import LearnerConfig
 from rankapp.learning.presets import parse_options
+from rankapp.session.controller import RECORDED_SINCE, SessionController
 from rankapp.session.options import SessionOptions, open_session
 
 NUMERIC = [f for f in fields(LearnerConfig) if str(f.type).split(" ")[0] in ("int", "float")]
@@ -88,7 +90,8 @@ def test_a_session_records_its_options_and_resumes_with_them(tmp_path: Path) -> 
     second = list(ctl.query.items)
     ctl.close()
     config = json.loads((tmp_path / "s1" / "session.json").read_text())
-    assert config["learner"]["options"] == {"move_kernel": "imh", "reveal_form": "log",
+    assert config["learner"]["options"] == {"move_kernel": "imh", "temper_step": 1.5,
+                                           "temper_evidence": 0.75, "reveal_form": "log",
                                            "reveal_weight": 2.0}
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="s1", render=False))
     try:
@@ -110,14 +113,14 @@ def test_a_session_written_before_its_moves_were_recorded_replays_with_the_rando
     where the current default (independence moves) would ask other queries."""
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
                                       session_id="old", render=False,
-                                      learner_options={"move_kernel": "rwm"}))
+                                      learner_options=dict(RECORDED_SINCE)))
     for _ in range(4):
         ctl.submit(list(ctl.query.items))
     fifth = list(ctl.query.items)
     ctl.close()
     path = tmp_path / "old" / "session.json"
     config = json.loads(path.read_text())
-    assert config["learner"].pop("options") == {"move_kernel": "rwm"}
+    assert config["learner"].pop("options") == RECORDED_SINCE
     path.write_text(json.dumps(config, indent=2))  # as 0.3.0 wrote it
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
     try:
@@ -130,7 +133,50 @@ def test_a_session_written_before_its_moves_were_recorded_replays_with_the_rando
     new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
                                       session_id="new", render=False))
     try:
-        assert new.config["learner"]["options"] == {"move_kernel": "imh"}
+        assert new.config["learner"]["options"] == {"move_kernel": "imh", "temper_step": 1.5,
+                                                    "temper_evidence": 0.75}
         assert new._learner.belief.move_kernel == "imh"
+    finally:
+        new.close()
+
+
+def _queries(ctl: SessionController, rounds: int) -> list[list[int]]:
+    """The items of ``rounds`` queries, each ranked at random (a coin-flipping user, whom
+    cmaes-ig tempers within a dozen rankings), and of the next one."""
+    rng = np.random.default_rng(0)
+    shown = []
+    for _ in range(rounds):
+        shown.append(list(ctl.query.items))
+        ctl.submit([shown[-1][i] for i in rng.permutation(len(shown[-1]))])
+    return [*shown, list(ctl.query.items)]
+
+
+def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_old_rule(
+        tmp_path: Path) -> None:
+    """A session of the independence moves' first release records only its move kernel: it
+    tempered its belief at once, on the evidence 0.7, so it is resumed so and replays
+    exactly; the current rule (steps of 1.5x, evidence 0.75) asks other queries once it
+    tempers."""
+    old = {"temper_step": None, "temper_evidence": 0.7}
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="old", render=False, learner_options=old))
+    asked = _queries(ctl, 16)
+    ctl.close()
+    path = tmp_path / "old" / "session.json"
+    config = json.loads(path.read_text())
+    config["learner"]["options"] = {"move_kernel": "imh"}  # as that release wrote it
+    path.write_text(json.dumps(config, indent=2))
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
+    try:
+        cfg = ctl._learner.config
+        assert (cfg.temper_step, cfg.temper_evidence) == (None, 0.7)
+        assert list(ctl.query.items) == asked[-1]
+        assert ctl._learner.belief.beta < 10.0  # it did temper: the pin is what replays it
+    finally:
+        ctl.close()
+    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="new", render=False))
+    try:
+        assert _queries(new, 16) != asked
     finally:
         new.close()

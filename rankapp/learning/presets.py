@@ -81,6 +81,10 @@ class LearnerConfig:
         the posterior probability that the user is less consistent than the reference users
         exceeds temper_evidence (None: no such check), the belief reads the rankings at
         rationality clip(belief_temper * s, 1, beta), s the estimated scale (0: never).
+    temper_step: the most that rationality changes in one round, as a factor up or down
+        (None: to its target at once). A step of 1.5 keeps the particles from collapsing
+        when a whole history is re-read at another rationality (docs/learning.md, "Tempering
+        by steps").
     reveal_weight: lambda of ``informative-revealing``, IG (bits) + lambda * b(Q) (Habibian et
         al. eq. 15; 0 is informative only, inf is ``revealing``).
     reveal_form: "plain" (lambda * b(Q), eq. 15 as written) or "log" (lambda * log b(Q), not
@@ -128,7 +132,8 @@ class LearnerConfig:
     noise_reference: int = 16
     temper_consistency: float = 0.35
     belief_temper: float = 1.5
-    temper_evidence: float | None = 0.7
+    temper_step: float | None = 1.5
+    temper_evidence: float | None = 0.75
     reveal_weight: float = 1.0
     reveal_form: str = "plain"
     reveal_memory: int = 3

@@ -99,3 +99,17 @@ def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper
     assert floor < 0.6 * pooled
     flipper, _ = _session("random", dim=16, options={"spread_rank": 3})
     assert np.mean(flipper[-10:]) > 4.0
+
+
+def test_the_belief_is_tempered_by_steps_of_at_most_temper_step() -> None:
+    """A coin flipper's belief goes down from beta = 10 by steps of at most 1.5x a round
+    (and so takes several rounds to get low); with temper_step None it drops at once."""
+    _, stepped = _session("random", rounds=20)
+    _, at_once = _session("random", rounds=20, options={"temper_step": None})
+    ratios = np.exp(np.abs(np.diff(np.log([10.0, *stepped]))))
+    assert ratios.max() <= 1.5 + 1e-9
+    assert min(stepped) < 10.0 / 1.5 ** 2  # it went several steps down
+    first = next(i for i, b in enumerate(stepped) if b < 10.0)
+    assert stepped[first] == pytest.approx(10.0 / 1.5)
+    jumps = np.exp(np.abs(np.diff(np.log([10.0, *at_once]))))
+    assert jumps.max() > 1.8

@@ -95,14 +95,20 @@ class CMAESIGSampler(CMASampler):
         """While the user reads as clearly less consistent than the belief's draws
         (:meth:`_clearly_inconsistent`), the belief reads every ranking at
         rationality clip(belief_temper * s, 1, beta), s the user's estimated scale; back
-        at ``beta`` when they read as consistent again. Changes under 20 % are ignored
-        (each change replays the history once)."""
+        at ``beta`` when they read as consistent again. It gets there by steps of at most a
+        factor ``temper_step`` a round: re-read at once at a rationality 3-8x away, the
+        history reweights the particles so unevenly that a few survive the resampling and
+        the moves, fitted to them, cannot spread them out again. Changes under 20 % are
+        ignored (each change replays the history once)."""
         cfg, ctx = self.ctx.config, self.ctx
         if not cfg.belief_temper:
             return
         b = ctx.beta
         if self._clearly_inconsistent():
             b = float(np.clip(cfg.belief_temper * self.noise.scale(), 1.0, ctx.beta))
+        if cfg.temper_step is not None:  # a factor of temper_step at most, up or down
+            now = ctx.belief.beta
+            b = float(np.clip(b, now / cfg.temper_step, now * cfg.temper_step))
         if abs(np.log(b / ctx.belief.beta)) > 0.2:
             ctx.belief.set_beta(b)
 
