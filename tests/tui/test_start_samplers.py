@@ -40,6 +40,7 @@ async def test_learner_options_given_on_the_command_line_reach_the_session(sessi
         await pilot.click("#start-new")
         await pilot.pause()  # let the ranking screen finish mounting before it is quit
         assert isinstance(app.screen, RankingScreen)
-        assert app.controller.config["learner"]["options"] == {"move_kernel": "imh",
-                                                               "reveal_form": "log"}
+        assert app.controller.config["learner"]["options"] == {
+            "move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
+            "reveal_form": "log"}
         await pilot.press("q")
