@@ -82,7 +82,8 @@ class LearnerConfig:
         exceeds temper_evidence (None: no such check), the belief reads the rankings at
         rationality clip(belief_temper * s, 1, beta), s the estimated scale (0: never).
     temper_step: the most that rationality changes in one round, as a factor up or down
-        (None: to its target at once). A step of 1.5 keeps the particles from collapsing
+        (None: to its target at once; above 1, and a step under 1.22 is never taken, as
+        changes under 20 % are ignored). A step of 1.5 keeps the particles from collapsing
         when a whole history is re-read at another rationality (docs/learning.md, "Tempering
         by steps").
     reveal_weight: lambda of ``informative-revealing``, IG (bits) + lambda * b(Q) (Habibian et
@@ -146,6 +147,9 @@ class LearnerConfig:
             if getattr(self, name) not in allowed:
                 raise ValueError(f"learner option {name} must be one of {allowed}, "
                                  f"not {getattr(self, name)!r}")
+        if self.temper_step is not None and not self.temper_step > 1.0:
+            raise ValueError(f"learner option temper_step must be above 1 (or none), not "
+                             f"{self.temper_step!r}")
 
     def with_options(self, options: dict[str, Any] | None) -> LearnerConfig:
         """A copy with ``options`` applied; unknown names raise ValueError."""

@@ -113,3 +113,9 @@ def test_the_belief_is_tempered_by_steps_of_at_most_temper_step() -> None:
     assert stepped[first] == pytest.approx(10.0 / 1.5)
     jumps = np.exp(np.abs(np.diff(np.log([10.0, *at_once]))))
     assert jumps.max() > 1.8
+
+
+@pytest.mark.parametrize("step", [1.0, 0.5, -2.0])
+def test_a_temper_step_of_at_most_1_is_refused(step: float) -> None:
+    with pytest.raises(ValueError, match="temper_step must be above 1"):
+        PreferenceLearner(dim=4, options={"temper_step": step})
