@@ -18,7 +18,13 @@ from rankapp.learning.presets import parse_options
 from rankapp.session.controller import RECORDED_SINCE, SessionController
 from rankapp.session.options import SessionOptions, open_session
 
-NUMERIC = [f for f in fields(LearnerConfig) if str(f.type).split(" ")[0] in ("int", "float")]
+#: what a new session records of RECORDED_SINCE: the defaults of this release
+RECORDED_NOW = {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
+                "center_pull": 1.0, "ig_pool": 45, "spread_max": 3.0}
+#: numeric options whose range LearnerConfig checks (tested on their own below)
+RANGED = {"center_pull": (0.0, 1.0), "temper_step": (1.5, 10.0)}
+NUMERIC = [f for f in fields(LearnerConfig)
+           if str(f.type).split(" ")[0] in ("int", "float") and f.name not in RANGED]
 
 
 @settings(max_examples=60, deadline=None)
@@ -28,6 +34,16 @@ def test_a_numeric_option_is_its_fields_type(field, value: int) -> None:
     parsed = parse_options([f"{field.name}={value}"])[field.name]
     assert type(parsed) is (int if kind.startswith("int") else float)
     assert parsed == value
+
+
+@pytest.mark.parametrize("name", sorted(RANGED))
+def test_a_ranged_option_takes_its_range_and_refuses_what_is_outside(name: str) -> None:
+    low, high = RANGED[name]
+    for value in (low, high):
+        assert parse_options([f"{name}={value}"]) == {name: value}
+    for value in (low - 1.0, -0.5) if name == "temper_step" else (low - 0.5, high + 0.5):
+        with pytest.raises(ValueError, match=f"{name} must be"):
+            parse_options([f"{name}={value}"])
 
 
 @settings(max_examples=60, deadline=None)
@@ -90,8 +106,7 @@ def test_a_session_records_its_options_and_resumes_with_them(tmp_path: Path) -> 
     second = list(ctl.query.items)
     ctl.close()
     config = json.loads((tmp_path / "s1" / "session.json").read_text())
-    assert config["learner"]["options"] == {"move_kernel": "imh", "temper_step": 1.5,
-                                           "temper_evidence": 0.75, "reveal_form": "log",
+    assert config["learner"]["options"] == {**RECORDED_NOW, "reveal_form": "log",
                                            "reveal_weight": 2.0}
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="s1", render=False))
     try:
@@ -133,8 +148,7 @@ def test_a_session_written_before_its_moves_were_recorded_replays_with_the_rando
     new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
                                       session_id="new", render=False))
     try:
-        assert new.config["learner"]["options"] == {"move_kernel": "imh", "temper_step": 1.5,
-                                                    "temper_evidence": 0.75}
+        assert new.config["learner"]["options"] == RECORDED_NOW
         assert new._learner.belief.move_kernel == "imh"
     finally:
         new.close()
@@ -157,7 +171,8 @@ def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_ol
     tempered its belief at once, on the evidence 0.7, so it is resumed so and replays
     exactly; the current rule (steps of 1.5x, evidence 0.75) asks other queries once it
     tempers."""
-    old = {"temper_step": None, "temper_evidence": 0.7}
+    pool = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}  # (that release's pool)
+    old = {"temper_step": None, "temper_evidence": 0.7, **pool}
     ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
                                       session_id="old", render=False, learner_options=old))
     asked = _queries(ctl, 16)
@@ -178,5 +193,36 @@ def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_ol
                                       session_id="new", render=False))
     try:
         assert _queries(new, 16) != asked
+    finally:
+        new.close()
+
+
+def test_a_session_written_before_its_pool_centre_was_recorded_replays_with_the_old_pool(
+        tmp_path: Path) -> None:
+    """A session of the ninth round records its moves and its tempering, not its pool: that
+    was drawn at CMA-ES's mean, IG chose among 30 and widened up to 5x, so it is resumed so
+    and replays exactly; the current pool (centred on the belief's estimate) asks other
+    queries."""
+    old = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="old", render=False, learner_options=old))
+    asked = _queries(ctl, 8)
+    ctl.close()
+    path = tmp_path / "old" / "session.json"
+    config = json.loads(path.read_text())
+    config["learner"]["options"] = {"move_kernel": "imh", "temper_step": 1.5,
+                                    "temper_evidence": 0.75}  # as the ninth round wrote it
+    path.write_text(json.dumps(config, indent=2))
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
+    try:
+        cfg = ctl._learner.config
+        assert (cfg.center_pull, cfg.ig_pool, cfg.spread_max) == (0.0, 30, 5.0)
+        assert list(ctl.query.items) == asked[-1]
+    finally:
+        ctl.close()
+    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="new", render=False))
+    try:
+        assert _queries(new, 8) != asked
     finally:
         new.close()

@@ -55,8 +55,12 @@ class LearnerConfig:
     box_budget: most redraws per query with "resample" (each sample gets at most 100).
     cma_rates: CMA-ES learning rates c1, cmu, cs, damps: "pycma" (its defaults) or
         "tutorial" (Hansen's tutorial, as in the ``cmaes`` package the authors used).
-    pool_spread: cmaes-ig draws its D candidates from N(m, (k sigma)^2 C), k = pool_spread
+    pool_spread: cmaes-ig draws its D candidates from N(c, (k sigma)^2 C), k = pool_spread
         times the noise factor below.
+    center_pull: c above, from CMA-ES's mean m toward the belief's estimate:
+        c = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1), e the posterior mean (0: c
+        is m, as in the paper and before the tenth round; 1: t). CMA-ES is told the shown
+        points moved back by c - m.
     spread_consistency, spread_power, spread_max: the noise factor,
         clip((spread_consistency / c) ** spread_power, 1, spread_max), c the user's
         consistency: the utility scale their last ``noise_window`` rankings give over the
@@ -110,7 +114,7 @@ class LearnerConfig:
     move_space: str = "span"
     n_candidates: int = 200
     ig_samples: int = 256
-    ig_pool: int | None = 30
+    ig_pool: int | None = 45
     ig_search: str = "greedy"
     infogain_pool: int = 100
     infogain_samples: int = 128
@@ -120,9 +124,10 @@ class LearnerConfig:
     box_budget: int = 2000
     cma_rates: str = "pycma"
     pool_spread: float = 1.0
+    center_pull: float = 1.0
     spread_consistency: float | None = 1.0
     spread_power: float = 2.0
-    spread_max: float = 5.0
+    spread_max: float = 3.0
     spread_rank: int | None = None
     spread_first: float | None = None
     temper_rank: int | None = None
@@ -147,6 +152,9 @@ class LearnerConfig:
             if getattr(self, name) not in allowed:
                 raise ValueError(f"learner option {name} must be one of {allowed}, "
                                  f"not {getattr(self, name)!r}")
+        if not 0.0 <= self.center_pull <= 1.0:
+            raise ValueError(f"learner option center_pull must be within [0, 1], not "
+                             f"{self.center_pull!r}")
         if self.temper_step is not None and not self.temper_step > 1.0:
             raise ValueError(f"learner option temper_step must be above 1 (or none), not "
                              f"{self.temper_step!r}")
@@ -203,7 +211,8 @@ PRESETS: dict[str | None, LearnerConfig] = {
     # plug-in score climbed in the box (docs/learning.md, "The paper preset").
     "paper": LearnerConfig(belief="importance", n_particles=5000, likelihood="top",
                            box="clip", cma_rates="tutorial", n_candidates=100,
-                           infogain_objective="plugin", spread_consistency=None),
+                           infogain_objective="plugin", spread_consistency=None,
+                           center_pull=0.0, ig_pool=30),
 }
 
 

@@ -11,28 +11,36 @@ import pytest
 from rankapp.learning import PreferenceLearner
 
 
+@pytest.mark.parametrize("pull", [0.0, 1.0])
 @pytest.mark.parametrize("tell", ["shrunk", "shown"])
-def test_cma_es_is_told_a_widened_query_pulled_back_to_its_own_scale(tell: str) -> None:
-    """spread_consistency 100 reads every user as inconsistent: the pool is 5x wider. With
-    "shrunk" CMA-ES ends as if told mean + (x - mean) / 5 for every shown x, with "shown"
-    as if told x itself."""
+def test_cma_es_is_told_a_widened_query_pulled_back_to_its_own_scale(tell: str,
+                                                                     pull: float) -> None:
+    """spread_consistency 100 reads every user as inconsistent: the pool is 3x wider
+    (spread_max), around the centre c. With "shrunk" CMA-ES ends as if told
+    mean + (x - c) / 3 for every shown x, with "shown" as if told mean + (x - c); with
+    center_pull 0, c is the mean."""
     learner = PreferenceLearner(dim=6, seed=1, options={"spread_consistency": 100.0,
-                                                         "spread_tell": tell})
+                                                         "spread_tell": tell,
+                                                         "center_pull": pull})
     rng = np.random.default_rng(0)
     w = rng.standard_normal(6)
     for _ in range(3):
         x = np.asarray(learner.ask().features, float)
-        assert learner.sampler.spread == pytest.approx(5.0)
+        assert learner.sampler.spread == pytest.approx(3.0)
         order = np.argsort(-(x @ w))
         twin = copy.deepcopy(learner)
-        learner.tell([int(i) for i in order])
         mean = twin.sampler.cma.mean
-        shrunk = mean + (x - mean) / 5.0
-        twin.sampler.cma.tell(shrunk if tell == "shrunk" else x, order)
+        center = mean if learner.sampler.center is None else learner.sampler.center
+        assert (learner.sampler.center is None) == (pull == 0.0)
+        learner.tell([int(i) for i in order])
+        shrunk = mean + (x - center) / 3.0
+        twin.sampler.cma.tell(shrunk if tell == "shrunk" else mean + (x - center), order)
         np.testing.assert_allclose(learner.sampler.cma.mean, twin.sampler.cma.mean)
         assert learner.sampler.cma.sigma == pytest.approx(twin.sampler.cma.sigma)
         if tell == "shrunk":  # pulled back points never take a larger step than shown ones
             assert not np.allclose(shrunk, x)
+        if pull and learner.sampler.noise.rounds > 1:  # the centre is not CMA-ES's mean
+            assert not np.allclose(center, mean)
 
 
 def _session(user: str, dim: int = 8, rounds: int = 30, options: dict[str, float | None] | None = None,
@@ -70,7 +78,7 @@ def test_tempering_waits_for_evidence_that_the_user_is_less_consistent() -> None
 
 def test_a_coin_flipping_user_gets_a_wide_pool_and_a_tempered_belief() -> None:
     spreads, betas = _session("random")
-    assert min(spreads[-10:]) > 3.0
+    assert min(spreads[-10:]) > 2.5  # (at most spread_max, 3)
     assert max(betas[-10:]) < 5.0
 
 
@@ -98,7 +106,7 @@ def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper
     assert pooled > 0.15
     assert floor < 0.6 * pooled
     flipper, _ = _session("random", dim=16, options={"spread_rank": 3})
-    assert np.mean(flipper[-10:]) > 4.0
+    assert np.mean(flipper[-10:]) > 2.0  # (at most spread_max, 3)
 
 
 def test_the_belief_is_tempered_by_steps_of_at_most_temper_step() -> None:

@@ -110,8 +110,10 @@ class CMAState:
     def _randn(self, *shape: int) -> np.ndarray:
         return self.rng.standard_normal(shape)
 
-    def sample(self, n: int, spread: float = 1.0) -> np.ndarray:
-        """``n`` raw (unbounded) samples of N(m, sigma^2 C), (n, d), drawn numpy-side.
+    def sample(self, n: int, spread: float = 1.0, center: np.ndarray | None = None
+               ) -> np.ndarray:
+        """``n`` raw (unbounded) samples of N(c, (spread sigma)^2 C), (n, d), drawn
+        numpy-side; c is CMA-ES's mean m unless ``center`` is given.
 
         One ``es.ask(1)`` per round brings pycma's eigendecomposition up to date (and lets
         ``tell`` follow); the samples themselves are m + sigma * B D z, z from ``rng``
@@ -128,33 +130,34 @@ class CMAState:
         z = standard_normal32(self.rng, n * len(root)).reshape(n, len(root))
         x = np.matmul(z.astype(float), root.T)
         x *= scale
-        x += es.mean
+        x += es.mean if center is None else center
         return x
 
     def sample_in_box(self, n: int, box: str = "clip", tries: int = 100,
-                      budget: int = 2000, spread: float = 1.0) -> np.ndarray:
+                      budget: int = 2000, spread: float = 1.0,
+                      center: np.ndarray | None = None) -> np.ndarray:
         """``n`` samples inside [-1, 1]^d: clipped ("clip"), or ("resample") each sample
         outside redrawn up to ``min(tries, budget // n)`` times (so large pools stay fast),
         then clipped if still outside. Redraws come from one stream drawn in blocks sized
         to what the first draws' inside rate says is needed."""
-        x = self.sample(n, spread)
+        x = self.sample(n, spread, center)
         if box == "resample":
             outside = np.abs(x) > 1.0  # rows with any coordinate outside (a bool product:
             out = np.flatnonzero(outside @ np.ones(x.shape[1], dtype=bool))  # np.any's 1.4x)
             if len(out):
                 per_sample = min(tries, max(1, budget // max(n, 1)))
                 rate = (n - len(out) + 1) / (n + 2)  # inside, estimated from the first draws
-                targets, rows = self._redraw(len(out), per_sample, rate, spread)
+                targets, rows = self._redraw(len(out), per_sample, rate, spread, center)
                 if len(targets):
                     x[out[targets]] = rows
         return np.clip(x, -1.0, 1.0)
 
-    def _redraw(self, count: int, tries: int, rate: float, spread: float
-                ) -> tuple[np.ndarray, np.ndarray]:
+    def _redraw(self, count: int, tries: int, rate: float, spread: float,
+                center: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Sample i of ``count`` takes the first draw inside the box among its ``tries``
         draws of one stream, each sample going on where the last one stopped: exactly the
         law of redrawing each in turn. Returns (which samples found one, those draws)."""
-        draw = _BoxDraws(self.es, spread, self.rng)
+        draw = _BoxDraws(self.es, spread, self.rng, center)
         expected = (1.0 - (1.0 - rate) ** tries) / rate  # draws used per sample, on average
         found: list[np.ndarray] = []  # rows inside the box, in stream order
         positions: list[int] = []  # their places in the stream
@@ -198,7 +201,8 @@ class CMAState:
 
 
 class _BoxDraws:
-    """Draws of N(m, (spread sigma)^2 C) tested against the box a few coordinates at a time.
+    """Draws of N(c, (spread sigma)^2 C) (c = ``center``, else CMA-ES's mean) tested against
+    the box a few coordinates at a time.
 
     With a lower-triangular root L of the covariance (coordinates ordered most likely
     outside first), coordinate j of m + L z needs only z_0..z_j: a draw is dropped at the
@@ -210,9 +214,9 @@ class _BoxDraws:
     STAGES = (4, 8, 16)  # coordinates tested before drawing the next ones
 
     def __init__(self, es: cma.CMAEvolutionStrategy, spread: float,
-                 rng: np.random.Generator) -> None:
+                 rng: np.random.Generator, center: np.ndarray | None = None) -> None:
         self.rng = rng
-        mean = np.asarray(es.mean, dtype=float)
+        mean = np.asarray(es.mean if center is None else center, dtype=float)
         root = (es.sm.B * es.sm.D) * (spread * es.sigma)
         scaling = np.asarray(es.sigma_vec.scaling, dtype=float)
         if scaling.ndim or scaling != 1.0:  # (pycma's default scaling is 1: times 1 is exact)

@@ -8,6 +8,13 @@ Taken literally (IG over all D) the most informative points lie far from the CMA
 and query quality collapses; so by default IG chooses only among the ``ig_pool``
 candidates the posterior mean rates highest (``LearnerConfig.ig_pool``; None = literal).
 
+The D samples are drawn around a centre pulled from CMA-ES's mean m toward the belief's
+estimate (``LearnerConfig.center_pull``): the point of m's norm along the posterior mean's
+direction, clipped to the box. CMA-ES is told each shown point moved back by that pull, so
+its own mean and step size evolve as if it had drawn them (the ranking is the same under
+any linear reward). Its mean lags the belief's estimate by 10-20 rankings at d = 32; the
+pull is what brings the shown items' quality up with the belief.
+
 A user who ranks less consistently than the belief assumes (``rankapp.learning.noise``)
 gets a pool drawn wider, so the shown items stay far enough apart to be told apart (CMA-ES
 is told those items pulled back to its own scale, so its step size is not inflated), and,
@@ -34,6 +41,7 @@ class CMAESIGSampler(CMASampler):
             np.logspace(-1.0, 2.0, cfg.noise_scales), window=cfg.noise_window,
             per_reference=cfg.spread_rank is not None or cfg.temper_rank is not None)
         self.spread = 1.0
+        self.center: np.ndarray | None = None  # the pending query's pool centre (None: m)
         # belief draws when the pending query was asked: reference users, then predictive
         self._draws: np.ndarray | None = None
 
@@ -44,11 +52,13 @@ class CMAESIGSampler(CMASampler):
     def observe(self, features: np.ndarray, ranking: np.ndarray) -> None:
         cfg = self.ctx.config
         widened = self.spread / cfg.pool_spread
+        mean = self.cma.mean
+        if self.center is not None:  # moved back from the pool's centre to CMA-ES's mean
+            features = np.asarray(features, float) - (self.center - mean)
         if cfg.spread_tell == "shrunk" and widened > 1.0:
             # CMA-ES is told the points its own distribution would have drawn: each shown
             # point pulled back toward the mean by the noise factor (same ranking under any
             # linear reward), so the widening never inflates its step size
-            mean = self.cma.mean
             features = mean + (np.asarray(features, float) - mean) / widened
         super().observe(features, ranking)
         if self._draws is None:
@@ -79,6 +89,17 @@ class CMAESIGSampler(CMASampler):
             k = (cfg.spread_consistency / self.noise.floor_consistency(cfg.spread_rank)
                  ) ** cfg.spread_power
         return cfg.pool_spread * float(np.clip(k, 1.0, cfg.spread_max))
+
+    def pool_center(self, estimate: np.ndarray) -> np.ndarray | None:
+        """Where the pool is drawn: m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1),
+        e the posterior mean (None: at m itself, center_pull 0 or no direction yet)."""
+        pull = self.ctx.config.center_pull
+        norm = float(np.linalg.norm(estimate))
+        if not pull or norm < 1e-12:
+            return None
+        mean = self.cma.mean
+        target = np.clip(estimate * (float(np.linalg.norm(mean)) / norm), -1.0, 1.0)
+        return mean + pull * (target - mean)
 
     def _clearly_inconsistent(self) -> bool:
         """c below ``temper_consistency`` and, with ``temper_evidence`` set, the posterior
@@ -121,12 +142,14 @@ class CMAESIGSampler(CMASampler):
             norm = np.sqrt(np.add.reduce(w * w, axis=1, keepdims=True))
             self._draws = w / np.maximum(norm, 1e-12, out=norm)
         self.spread = self.pool_spread()
+        estimate = ctx.belief.mean()
+        self.center = self.pool_center(estimate)
         samples = self.cma.sample_in_box(cfg.n_candidates, cfg.box, budget=cfg.box_budget,
-                                         spread=self.spread)
+                                         spread=self.spread, center=self.center)
         feats, items = self.pad_pool(*self.pool(samples))
         pool = None if cfg.ig_pool is None else max(cfg.ig_pool, ctx.query_size)
         if pool is not None and len(feats) > pool:
-            score = feats @ ctx.belief.mean()
+            score = feats @ estimate
             keep = np.sort(np.argsort(-score, kind="stable")[:pool])
             feats = feats[keep]
             items = None if items is None else items[keep]

@@ -1,0 +1,44 @@
+"""cmaes-ig's pool centre: pulled from CMA-ES's mean toward the belief's estimate."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rankapp.learning import PreferenceLearner
+
+
+def _ranked(learner: PreferenceLearner, w: np.ndarray, rounds: int) -> list[float]:
+    """Rank ``rounds`` queries by w (an argmax user); the mean cosine of each query's items
+    to w (the query quality of the simulation study)."""
+    quality = []
+    for _ in range(rounds):
+        x = np.asarray(learner.ask().features, float)
+        quality.append(float(np.mean(x @ w / (np.linalg.norm(x, axis=1) * np.linalg.norm(w)))))
+        learner.tell([int(i) for i in np.argsort(-(x @ w))])
+    return quality
+
+
+@pytest.mark.parametrize("pull", [0.5, 1.0])
+def test_the_centre_lies_toward_the_estimate_at_cma_es_norm(pull: float) -> None:
+    rng = np.random.default_rng(4)
+    w = rng.standard_normal(8)
+    learner = PreferenceLearner(dim=8, seed=2, options={"center_pull": pull})
+    _ranked(learner, w, 6)
+    sampler = learner.sampler
+    mean, estimate = sampler.cma.mean, learner.belief.mean()
+    target = np.clip(estimate * np.linalg.norm(mean) / np.linalg.norm(estimate), -1.0, 1.0)
+    center = sampler.pool_center(estimate)
+    np.testing.assert_allclose(center, mean + pull * (target - mean))
+
+    def cos(a: np.ndarray) -> float:
+        return float(a @ estimate / (np.linalg.norm(a) * np.linalg.norm(estimate)))
+
+    assert cos(center) > cos(mean)
+
+
+def test_no_pull_draws_the_pool_at_cma_es_mean() -> None:
+    learner = PreferenceLearner(dim=8, seed=2, options={"center_pull": 0.0})
+    _ranked(learner, np.ones(8), 3)
+    learner.ask()
+    assert learner.sampler.center is None
