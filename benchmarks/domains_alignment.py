@@ -10,6 +10,7 @@ the quality of the last 10 queries: where their mean true reward falls among the
 rewards (a percentile; 0.5 = no better than random).
 
     nice python benchmarks/domains_alignment.py --users 20
+    nice python benchmarks/domains_alignment.py --samplers cmaes-ig --learner-option center_pull=0
 """
 
 from __future__ import annotations
@@ -21,17 +22,19 @@ import numpy as np
 
 from rankapp.domains import get_domain, load_dataset
 from rankapp.learning import SAMPLERS, PreferenceLearner
+from rankapp.learning.presets import parse_options
 from rankapp.simulation.metrics import alignment, curve_auc
 from rankapp.simulation.users import PlackettLuceUser, sample_w_star
 
 
 def run_user(features: np.ndarray, sampler: str, seed: int, rounds: int, beta: float,
-             user_beta: float | None = None) -> tuple:
+             user_beta: float | None = None,
+             options: dict[str, float | int | str | None] | None = None) -> tuple:
     rng = np.random.default_rng([seed, 7])
     w_star = sample_w_star(features.shape[1], rng)
     user = PlackettLuceUser(w_star, beta if user_beta is None else user_beta, rng)
     learner = PreferenceLearner(dim=features.shape[1], sampler=sampler, query_size=3, seed=seed,
-                                beta=beta, candidates=features)
+                                beta=beta, candidates=features, options=options)
     curve, shown = [], []
     for _ in range(rounds):
         q = learner.ask()
@@ -54,10 +57,17 @@ def main() -> None:
                     help="the simulated user's rationality (default: --beta, a told learner)")
     ap.add_argument("--domains", nargs="+", default=["jaco", "blossom"])
     ap.add_argument("--samplers", nargs="+", default=list(SAMPLERS))
+    ap.add_argument("--learner-option", action="append", default=[], metavar="KEY=VALUE",
+                    help="a LearnerConfig field for every learner (repeatable)")
     args = ap.parse_args()
+    try:
+        options = parse_options(args.learner_option) or None
+    except ValueError as exc:
+        ap.error(str(exc))
     print(f"users={args.users} rounds={args.rounds} query=3 beta={args.beta} "
           f"user beta={args.user_beta if args.user_beta is not None else args.beta} "
-          "user=Plackett-Luce, w* uniform in the unit ball\n")
+          "user=Plackett-Luce, w* uniform in the unit ball"
+          + (f", options {options}" if options else "") + "\n")
     print("| domain | d | sampler | alignment AUC | final alignment | final regret "
           "| quality pct | s/user |")
     print("|---|---|---|---|---|---|---|---|")
@@ -66,8 +76,8 @@ def main() -> None:
         feats = load_dataset(dom).features
         for sampler in args.samplers:
             t0 = time.perf_counter()
-            res = [run_user(feats, sampler, 1000 + u, args.rounds, args.beta, args.user_beta)
-                   for u in range(args.users)]
+            res = [run_user(feats, sampler, 1000 + u, args.rounds, args.beta, args.user_beta,
+                            options) for u in range(args.users)]
             curves = np.stack([c for c, _, _ in res])
             regrets = np.array([r for _, r, _ in res])
             pcts = np.array([p for _, _, p in res])

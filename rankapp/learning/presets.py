@@ -55,12 +55,12 @@ class LearnerConfig:
     box_budget: most redraws per query with "resample" (each sample gets at most 100).
     cma_rates: CMA-ES learning rates c1, cmu, cs, damps: "pycma" (its defaults) or
         "tutorial" (Hansen's tutorial, as in the ``cmaes`` package the authors used).
-    pool_spread: cmaes-ig draws its D candidates from N(c, (k sigma)^2 C), k = pool_spread
+    pool_spread: cmaes-ig draws its D candidates from N(x0, (k sigma)^2 C), k = pool_spread
         times the noise factor below.
-    center_pull: c above, from CMA-ES's mean m toward the belief's estimate:
-        c = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1), e the posterior mean (0: c
-        is m, as in the paper and before the tenth round; 1: t). CMA-ES is told the shown
-        points moved back by c - m.
+    center_pull: x0 above, from CMA-ES's mean m toward the belief's estimate:
+        x0 = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1), e the posterior mean (0:
+        x0 is m, as in the paper and before the tenth round; 1: t). CMA-ES is told the shown
+        points moved back by x0 - m.
     spread_consistency, spread_power, spread_max: the noise factor,
         clip((spread_consistency / c) ** spread_power, 1, spread_max), c the user's
         consistency: the utility scale their last ``noise_window`` rankings give over the
@@ -80,7 +80,8 @@ class LearnerConfig:
     spread_tell: what CMA-ES is told of a widened query: "shrunk" (each shown point pulled
         back toward its mean by the noise factor: the point its own distribution would have
         drawn, ranked the same under any linear reward) or "shown" (the points as shown,
-        which inflates its step size after every widened query).
+        which inflates its step size after every widened query); either way moved back by
+        x0 - m first.
     temper_consistency, belief_temper, temper_evidence: while c < temper_consistency and
         the posterior probability that the user is less consistent than the reference users
         exceeds temper_evidence (None: no such check), the belief reads the rankings at

@@ -16,9 +16,9 @@ from rankapp.learning import PreferenceLearner
 def test_cma_es_is_told_a_widened_query_pulled_back_to_its_own_scale(tell: str,
                                                                      pull: float) -> None:
     """spread_consistency 100 reads every user as inconsistent: the pool is 3x wider
-    (spread_max), around the centre c. With "shrunk" CMA-ES ends as if told
-    mean + (x - c) / 3 for every shown x, with "shown" as if told mean + (x - c); with
-    center_pull 0, c is the mean."""
+    (spread_max), around the centre x0. With "shrunk" CMA-ES ends as if told
+    mean + (x - x0) / 3 for every shown x, with "shown" as if told mean + (x - x0); with
+    center_pull 0, x0 is the mean."""
     learner = PreferenceLearner(dim=6, seed=1, options={"spread_consistency": 100.0,
                                                          "spread_tell": tell,
                                                          "center_pull": pull})

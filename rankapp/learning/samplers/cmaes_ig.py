@@ -12,8 +12,9 @@ The D samples are drawn around a centre pulled from CMA-ES's mean m toward the b
 estimate (``LearnerConfig.center_pull``): the point of m's norm along the posterior mean's
 direction, clipped to the box. CMA-ES is told each shown point moved back by that pull, so
 its own mean and step size evolve as if it had drawn them (the ranking is the same under
-any linear reward). Its mean lags the belief's estimate by 10-20 rankings at d = 32; the
-pull is what brings the shown items' quality up with the belief.
+any linear reward). Its mean's cosine to the user's w* trails the estimate's by .1-.15 at
+d = 32; the pull brings the shown items' quality up with the belief (docs/learning.md,
+"The pool's centre follows the belief").
 
 A user who ranks less consistently than the belief assumes (``rankapp.learning.noise``)
 gets a pool drawn wider, so the shown items stay far enough apart to be told apart (CMA-ES
@@ -91,7 +92,7 @@ class CMAESIGSampler(CMASampler):
         return cfg.pool_spread * float(np.clip(k, 1.0, cfg.spread_max))
 
     def pool_center(self, estimate: np.ndarray) -> np.ndarray | None:
-        """Where the pool is drawn: m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1),
+        """Where the pool is drawn, x0 = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1),
         e the posterior mean (None: at m itself, center_pull 0 or no direction yet)."""
         pull = self.ctx.config.center_pull
         norm = float(np.linalg.norm(estimate))
