@@ -20,7 +20,7 @@ from rankapp.session.options import SessionOptions, open_session
 
 #: what a new session records of RECORDED_SINCE: the defaults of this release
 RECORDED_NOW = {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
-                "center_pull": 1.0, "ig_pool": 45, "spread_max": 3.0}
+                "center_pull": None, "ig_pool": 45, "spread_max": 3.0}
 #: numeric options whose range LearnerConfig checks (tested on their own below)
 RANGED = {"center_pull": (0.0, 1.0), "temper_step": (1.5, 10.0)}
 NUMERIC = [f for f in fields(LearnerConfig)

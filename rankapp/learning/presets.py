@@ -59,8 +59,10 @@ class LearnerConfig:
         times the noise factor below.
     center_pull: x0 above, from CMA-ES's mean m toward the belief's estimate:
         x0 = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1), e the posterior mean (0:
-        x0 is m, as in the paper and before the tenth round; 1: t). CMA-ES is told the shown
-        points moved back by x0 - m.
+        x0 is m, as in the paper and before the tenth round; 1: t; None, the default: 1 in
+        continuous mode, 0.5 in discrete mode, where a full pull costs the shown rows' reward
+        percentile: docs/learning.md). CMA-ES is told the shown points moved back by
+        x0 - m.
     spread_consistency, spread_power, spread_max: the noise factor,
         clip((spread_consistency / c) ** spread_power, 1, spread_max), c the user's
         consistency: the utility scale their last ``noise_window`` rankings give over the
@@ -125,7 +127,7 @@ class LearnerConfig:
     box_budget: int = 2000
     cma_rates: str = "pycma"
     pool_spread: float = 1.0
-    center_pull: float = 1.0
+    center_pull: float | None = None
     spread_consistency: float | None = 1.0
     spread_power: float = 2.0
     spread_max: float = 3.0
@@ -153,9 +155,9 @@ class LearnerConfig:
             if getattr(self, name) not in allowed:
                 raise ValueError(f"learner option {name} must be one of {allowed}, "
                                  f"not {getattr(self, name)!r}")
-        if not 0.0 <= self.center_pull <= 1.0:
-            raise ValueError(f"learner option center_pull must be within [0, 1], not "
-                             f"{self.center_pull!r}")
+        if self.center_pull is not None and not 0.0 <= self.center_pull <= 1.0:
+            raise ValueError(f"learner option center_pull must be within [0, 1] (or none), "
+                             f"not {self.center_pull!r}")
         if self.temper_step is not None and not self.temper_step > 1.0:
             raise ValueError(f"learner option temper_step must be above 1 (or none), not "
                              f"{self.temper_step!r}")

@@ -42,3 +42,19 @@ def test_no_pull_draws_the_pool_at_cma_es_mean() -> None:
     _ranked(learner, np.ones(8), 3)
     learner.ask()
     assert learner.sampler.center is None
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+def test_the_default_pull_is_full_in_continuous_mode_and_half_in_discrete(discrete: bool) -> None:
+    """center_pull None (the default): 1 over the box, 0.5 over a dataset's rows, where a
+    full pull lowers the shown rows' reward percentile (docs/learning.md)."""
+    rng = np.random.default_rng(5)
+    rows = rng.uniform(-1.0, 1.0, (300, 6)) if discrete else None
+    learner = PreferenceLearner(dim=6, seed=1, candidates=rows)
+    assert learner.config.center_pull is None
+    _ranked(learner, rng.standard_normal(6), 5)
+    sampler = learner.sampler
+    mean, estimate = sampler.cma.mean, learner.belief.mean()
+    target = np.clip(estimate * np.linalg.norm(mean) / np.linalg.norm(estimate), -1.0, 1.0)
+    pull = 0.5 if discrete else 1.0
+    np.testing.assert_allclose(sampler.pool_center(estimate), mean + pull * (target - mean))

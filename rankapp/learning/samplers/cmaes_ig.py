@@ -32,6 +32,10 @@ from rankapp.learning.noise import RationalityEstimate
 from rankapp.learning.samplers.base import SamplerContext
 from rankapp.learning.samplers.cmaes import CMASampler
 
+#: center_pull's default in discrete mode: half way, where a full pull lowers the shown rows'
+#: reward percentile from .96 to .87-.89 on the shipped robots' datasets (docs/learning.md)
+DISCRETE_PULL = 0.5
+
 
 class CMAESIGSampler(CMASampler):
 
@@ -93,8 +97,11 @@ class CMAESIGSampler(CMASampler):
 
     def pool_center(self, estimate: np.ndarray) -> np.ndarray | None:
         """Where the pool is drawn, x0 = m + center_pull (t - m), t = clip(|m| e / |e|, -1, 1),
-        e the posterior mean (None: at m itself, center_pull 0 or no direction yet)."""
+        e the posterior mean (None: at m itself, center_pull 0 or no direction yet).
+        center_pull None is 1 in continuous mode and 0.5 in discrete mode."""
         pull = self.ctx.config.center_pull
+        if pull is None:
+            pull = DISCRETE_PULL if self.ctx.discrete else 1.0
         norm = float(np.linalg.norm(estimate))
         if not pull or norm < 1e-12:
             return None
