@@ -165,6 +165,33 @@ def _queries(ctl: SessionController, rounds: int) -> list[list[int]]:
     return [*shown, list(ctl.query.items)]
 
 
+def _written_by_an_older_release(tmp_path: Path, ran: dict[str, float | int | None],
+                                 recorded: dict[str, str | float], rounds: int
+                                 ) -> tuple[list[list[int]], SessionController]:
+    """A cmaes-ig session run with the learner options ``ran``, its session.json rewritten
+    to record only ``recorded`` (as the older release wrote it), then resumed: the queries
+    it asked and the resumed controller (close it)."""
+    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="old", render=False, learner_options=ran))
+    asked = _queries(ctl, rounds)
+    ctl.close()
+    path = tmp_path / "old" / "session.json"
+    config = json.loads(path.read_text())
+    config["learner"]["options"] = recorded
+    path.write_text(json.dumps(config, indent=2))
+    return asked, open_session(SessionOptions(sessions_dir=tmp_path, resume="old",
+                                              render=False))
+
+
+def _new_session_asks_otherwise(tmp_path: Path, asked: list[list[int]]) -> None:
+    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
+                                      session_id="new", render=False))
+    try:
+        assert _queries(new, len(asked) - 1) != asked
+    finally:
+        new.close()
+
+
 def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_old_rule(
         tmp_path: Path) -> None:
     """A session of the independence moves' first release records only its move kernel: it
@@ -172,16 +199,9 @@ def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_ol
     exactly; the current rule (steps of 1.5x, evidence 0.75) asks other queries once it
     tempers."""
     pool = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}  # (that release's pool)
-    old = {"temper_step": None, "temper_evidence": 0.7, **pool}
-    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
-                                      session_id="old", render=False, learner_options=old))
-    asked = _queries(ctl, 16)
-    ctl.close()
-    path = tmp_path / "old" / "session.json"
-    config = json.loads(path.read_text())
-    config["learner"]["options"] = {"move_kernel": "imh"}  # as that release wrote it
-    path.write_text(json.dumps(config, indent=2))
-    ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
+    asked, ctl = _written_by_an_older_release(
+        tmp_path, {"temper_step": None, "temper_evidence": 0.7, **pool},
+        {"move_kernel": "imh"}, rounds=16)
     try:
         cfg = ctl._learner.config
         assert (cfg.temper_step, cfg.temper_evidence) == (None, 0.7)
@@ -189,12 +209,7 @@ def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_ol
         assert ctl._learner.belief.beta < 10.0  # it did temper: the pin is what replays it
     finally:
         ctl.close()
-    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
-                                      session_id="new", render=False))
-    try:
-        assert _queries(new, 16) != asked
-    finally:
-        new.close()
+    _new_session_asks_otherwise(tmp_path, asked)
 
 
 def test_a_session_written_before_its_pool_centre_was_recorded_replays_with_the_old_pool(
@@ -203,26 +218,13 @@ def test_a_session_written_before_its_pool_centre_was_recorded_replays_with_the_
     was drawn at CMA-ES's mean, IG chose among 30 and widened up to 5x, so it is resumed so
     and replays exactly; the current pool (centred on the belief's estimate) asks other
     queries."""
-    old = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}
-    ctl = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
-                                      session_id="old", render=False, learner_options=old))
-    asked = _queries(ctl, 8)
-    ctl.close()
-    path = tmp_path / "old" / "session.json"
-    config = json.loads(path.read_text())
-    config["learner"]["options"] = {"move_kernel": "imh", "temper_step": 1.5,
-                                    "temper_evidence": 0.75}  # as the ninth round wrote it
-    path.write_text(json.dumps(config, indent=2))
-    ctl = open_session(SessionOptions(sessions_dir=tmp_path, resume="old", render=False))
+    asked, ctl = _written_by_an_older_release(
+        tmp_path, {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0},
+        {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75}, rounds=8)
     try:
         cfg = ctl._learner.config
         assert (cfg.center_pull, cfg.ig_pool, cfg.spread_max) == (0.0, 30, 5.0)
         assert list(ctl.query.items) == asked[-1]
     finally:
         ctl.close()
-    new = open_session(SessionOptions(sessions_dir=tmp_path, sampler="cmaes-ig", seed=3,
-                                      session_id="new", render=False))
-    try:
-        assert _queries(new, 8) != asked
-    finally:
-        new.close()
+    _new_session_asks_otherwise(tmp_path, asked)
