@@ -38,6 +38,15 @@ def uniform_ball(n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
     return x * rng.random((n, 1)) ** (1.0 / dim)
 
 
+def _span_log_prior(sq: np.ndarray, c32: np.float32) -> np.ndarray:
+    """The span moves' log prior c log(1 - |w|^2) from squared norms ``sq`` (single
+    precision): -inf on the sphere and (by rounding) beyond it."""
+    with np.errstate(divide="ignore"):
+        out = np.log1p(-np.minimum(sq, 1.0))
+    out *= c32
+    return out
+
+
 def systematic_resample(weights: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
     """``n`` indices drawn by systematic resampling from normalised ``weights``."""
     cdf = np.cumsum(weights)
@@ -356,8 +365,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         norms = squared_norms if d >= 32 or not outer else einsum_norms
         if outer:  # the log prior, kept as the log-likelihood is (-inf on the sphere)
             c32 = np.float32(outer)
-            with np.errstate(divide="ignore"):  # (|w| > 1 by rounding: as on the sphere)
-                lp32 = c32 * np.log1p(-np.minimum(norms(pos), 1.0))
+            lp32 = _span_log_prior(norms(pos), c32)
         # only proposals outside the ball can overflow; (1 - |w|^2) is 0 only on the sphere
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             for pick, lu in zip(picks, log_u, strict=True):
@@ -370,8 +378,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                         np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
                     gain = ll_prop - ll32[scored]
                     if outer:  # (on the sphere: -inf, or nan, never accepted)
-                        lp_prop = np.log1p(-sq[scored])
-                        lp_prop *= c32
+                        lp_prop = _span_log_prior(sq[scored], c32)
                         gain -= lp32[scored]
                         gain += lp_prop
                     local = np.flatnonzero(lu[scored] < gain)
@@ -433,8 +440,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         inner, mixed = workspace32("inner", n, d), np.empty((d, d))
         if outer:  # the log prior, kept as the log-likelihood is (-inf on the sphere)
             c32 = np.float32(outer)
-            with np.errstate(divide="ignore"):  # (|w| > 1 by rounding: as on the sphere)
-                lp32 = c32 * np.log1p(-np.minimum(norms(pos), 1.0))
+            lp32 = _span_log_prior(norms(pos), c32)
         accepted = 0.0
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             for k in range(moves):
@@ -455,8 +461,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 gain += lq32[scored]
                 gain -= lq_prop
                 if outer:  # (on the sphere: -inf, or nan, never accepted)
-                    lp_prop = np.log1p(-sq[scored])
-                    lp_prop *= c32
+                    lp_prop = _span_log_prior(sq[scored], c32)
                     gain -= lp32[scored]
                     gain += lp_prop
                 log_u = self.rng.random(len(scored), dtype=np.float32)
