@@ -19,17 +19,22 @@ def _ranked(learner: PreferenceLearner, w: np.ndarray, rounds: int) -> list[floa
     return quality
 
 
+def _expected_center(learner: PreferenceLearner, pull: float) -> np.ndarray:
+    """m + pull (t - m), t the point of CMA-ES's norm along the posterior mean, clipped."""
+    mean, estimate = learner.sampler.cma.mean, learner.belief.mean()
+    target = np.clip(estimate * np.linalg.norm(mean) / np.linalg.norm(estimate), -1.0, 1.0)
+    return mean + pull * (target - mean)
+
+
 @pytest.mark.parametrize("pull", [0.5, 1.0])
 def test_the_centre_lies_toward_the_estimate_at_cma_es_norm(pull: float) -> None:
     rng = np.random.default_rng(4)
     w = rng.standard_normal(8)
     learner = PreferenceLearner(dim=8, seed=2, options={"center_pull": pull})
     _ranked(learner, w, 6)
-    sampler = learner.sampler
-    mean, estimate = sampler.cma.mean, learner.belief.mean()
-    target = np.clip(estimate * np.linalg.norm(mean) / np.linalg.norm(estimate), -1.0, 1.0)
-    center = sampler.pool_center(estimate)
-    np.testing.assert_allclose(center, mean + pull * (target - mean))
+    mean, estimate = learner.sampler.cma.mean, learner.belief.mean()
+    center = learner.sampler.pool_center(estimate)
+    np.testing.assert_allclose(center, _expected_center(learner, pull))
 
     def cos(a: np.ndarray) -> float:
         return float(a @ estimate / (np.linalg.norm(a) * np.linalg.norm(estimate)))
@@ -53,8 +58,5 @@ def test_the_default_pull_is_full_in_continuous_mode_and_half_in_discrete(discre
     learner = PreferenceLearner(dim=6, seed=1, candidates=rows)
     assert learner.config.center_pull is None
     _ranked(learner, rng.standard_normal(6), 5)
-    sampler = learner.sampler
-    mean, estimate = sampler.cma.mean, learner.belief.mean()
-    target = np.clip(estimate * np.linalg.norm(mean) / np.linalg.norm(estimate), -1.0, 1.0)
-    pull = 0.5 if discrete else 1.0
-    np.testing.assert_allclose(sampler.pool_center(estimate), mean + pull * (target - mean))
+    np.testing.assert_allclose(learner.sampler.pool_center(learner.belief.mean()),
+                               _expected_center(learner, 0.5 if discrete else 1.0))
