@@ -7,7 +7,10 @@ Plackett-Luce on w*·features (beta = 10). A PreferenceLearner in discrete mode
 alignment cos(w_hat, w*) after the last query and its area under the curve (dx = 1/30),
 the regret of the predicted best trajectory, w*·x* - w*·x_hat, over the dataset, and
 the quality of the last 10 queries: where their mean true reward falls among the dataset's
-rewards (a percentile; 0.5 = no better than random).
+rewards (a percentile; 0.5 = no better than random). Every sampler meets the same users
+(the same w*), so after each domain the samplers are listed by alignment AUC with the
+paired difference of each from the next one, ± its standard error over users: the
+ordering of the methods, with how sure it is.
 
     nice python benchmarks/domains_alignment.py --users 20
     nice python benchmarks/domains_alignment.py --samplers cmaes-ig --learner-option center_pull=0
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from itertools import pairwise
 
 import numpy as np
 
@@ -71,9 +75,11 @@ def main() -> None:
     print("| domain | d | sampler | alignment AUC | final alignment | final regret "
           "| quality pct | s/user |")
     print("|---|---|---|---|---|---|---|---|")
+    orderings = []
     for name in args.domains:
         dom = get_domain(name)
         feats = load_dataset(dom).features
+        aucs: dict[str, np.ndarray] = {}
         for sampler in args.samplers:
             t0 = time.perf_counter()
             res = [run_user(feats, sampler, 1000 + u, args.rounds, args.beta, args.user_beta,
@@ -82,11 +88,31 @@ def main() -> None:
             regrets = np.array([r for _, r, _ in res])
             pcts = np.array([p for _, _, p in res])
             sec = (time.perf_counter() - t0) / args.users
-            se = curves[:, -1].std(ddof=1) / np.sqrt(len(curves))
+            aucs[sampler] = np.asarray(curve_auc("alignment", curves), float)
             print(f"| {name} | {feats.shape[1]} | {sampler} | "
-                  f"{float(np.mean(curve_auc('alignment', curves))):.3f} | "
-                  f"{curves[:, -1].mean():.3f} ± {se:.3f} | {regrets.mean():.3f} | "
-                  f"{pcts.mean():.2f} | {sec:.2f} |", flush=True)
+                  f"{aucs[sampler].mean():.3f} ± {_se(aucs[sampler]):.3f} | "
+                  f"{curves[:, -1].mean():.3f} ± {_se(curves[:, -1]):.3f} | "
+                  f"{regrets.mean():.3f} | {pcts.mean():.2f} | {sec:.2f} |", flush=True)
+        orderings.append(f"{name}: {ordering(aucs)}")
+    print("\nOrdering by alignment AUC (paired difference from the next ± its standard error):")
+    for line in orderings:
+        print(f"- {line}")
+
+
+def _se(x: np.ndarray) -> float:
+    """Standard error of the mean of ``x`` (0 for a single value)."""
+    return float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
+
+
+def ordering(aucs: dict[str, np.ndarray]) -> str:
+    """``"a > b (+.012 ± .004) > c ..."``: samplers by mean AUC, each with its paired
+    difference from the next (the same users in the same order)."""
+    names = sorted(aucs, key=lambda n: -aucs[n].mean())
+    parts = [names[0]]
+    for better, worse in pairwise(names):
+        diff = aucs[better] - aucs[worse]
+        parts.append(f"({diff.mean():+.3f} ± {_se(diff):.3f}) > {worse}")
+    return " ".join(parts)
 
 
 if __name__ == "__main__":
