@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from textual.widgets import Select
-from tui_support import SIZE
+from tui_support import SIZE, screen_after
 
 from rankapp.session.samplers import REGISTRY
 from rankapp.tui.app import RankApp
@@ -21,8 +21,8 @@ async def test_a_revealing_sampler_chosen_on_the_form_runs_the_session(sessions_
         select.value = sampler  # a value not among the options would raise
         await pilot.pause()
         await pilot.click("#start-new")
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
         await pilot.pause()  # let the ranking screen finish mounting before it is quit
-        assert isinstance(app.screen, RankingScreen)
         assert app.controller.config["sampler"] == sampler
         assert len(set(app.screen.order)) == app.controller.config["query_size"]
         await pilot.press("q")
@@ -38,8 +38,8 @@ async def test_learner_options_given_on_the_command_line_reach_the_session(sessi
         app.screen.query_one("#sampler", Select).value = "informative-revealing"
         await pilot.pause()
         await pilot.click("#start-new")
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
         await pilot.pause()  # let the ranking screen finish mounting before it is quit
-        assert isinstance(app.screen, RankingScreen)
         assert app.controller.config["learner"]["options"] == {
             "move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
             "center_pull": None, "ig_pool": 45, "spread_max": 3.0, "reveal_form": "log"}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from textual.widgets import DataTable, Input, Select
-from tui_support import SIZE
+from tui_support import SIZE, screen_after
 
 from rankapp.tui.app import RankApp
 from rankapp.tui.screens.ranking import RankingScreen
@@ -26,7 +26,7 @@ async def test_new_session_from_the_form(sessions_dir):
         assert app.screen.query_one("#task", Select).value == "marker"  # tasks follow domain
         app.screen.query_one("#sampler", Select).value = "cmaes"
         await pilot.click("#start-new")
-        assert isinstance(app.screen, RankingScreen)
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
         config = app.controller.config
         assert (config["participant"], config["domain"], config["task"], config["sampler"]) == (
             "P07", "jaco", "marker", "cmaes")
@@ -56,7 +56,7 @@ async def test_a_sampler_flag_without_a_label_is_offered_too(sessions_dir):
     async with app.run_test(size=SIZE) as pilot:
         assert app.screen.query_one("#sampler", Select).value == "random"
         await pilot.click("#start-new")
-        assert isinstance(app.screen, RankingScreen)
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
         assert app.controller.config["sampler"] == "random"
         await pilot.press("q")
 
@@ -96,7 +96,7 @@ async def test_resume_from_the_list(make_controller, sessions_dir):
         assert table.row_count == 1
         assert str(table.get_row_at(0)[0]) == old.id
         await pilot.click("#resume")
-        assert isinstance(app.screen, RankingScreen)
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
         ctl = app.controller
         assert ctl.id == old.id and ctl.round == 1 and ctl.favorite == old.favorite
         assert app.screen.order == list(second_query)
@@ -122,7 +122,8 @@ async def test_resume_refused_without_force_then_forced(make_controller, session
         assert any("--force" in n.message for n in app._notifications)
         await pilot.click("#force")
         await pilot.click("#resume")
-        assert isinstance(app.screen, RankingScreen) and app.controller.round == 1
+        assert isinstance(await screen_after(pilot, app, RankingScreen), RankingScreen)
+        assert app.controller.round == 1
         for _ in range(50):  # the screen notifies from on_mount, which may not have run yet
             if any("forced" in n.message for n in app._notifications):
                 break
