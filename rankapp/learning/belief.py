@@ -57,8 +57,15 @@ def systematic_resample(weights: np.ndarray, n: int, rng: np.random.Generator) -
 
 def _covariance(x: np.ndarray) -> np.ndarray:
     """The sample covariance of the rows of ``x`` (N, k), with 1e-9 on the diagonal."""
-    centred = x - x.mean(axis=0)
-    return centred.T @ centred / (len(x) - 1) + 1e-9 * np.eye(x.shape[1])
+    return _moments(x)[2]
+
+
+def _moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mean of the rows of ``x`` (N, k) float64, the rows centred on it (the workspace
+    buffer "centred": use it before the next call) and :func:`_covariance`."""
+    mean = x.mean(axis=0)
+    centred = np.subtract(x, mean, out=workspace("centred", *x.shape))
+    return mean, centred, centred.T @ centred / (len(x) - 1) + 1e-9 * np.eye(x.shape[1])
 
 
 def _normalise(log_w: np.ndarray) -> np.ndarray:
@@ -294,10 +301,12 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 self.particles, self._ll = w, ll
                 return
         if independent:  # (the walk's steps from the same covariance: still symmetric)
-            cov = _covariance(w)
-            accepted = self._move_independent(w, ll, stored, self.imh_moves, cov)
+            moments = _moments(w)
+            root = np.linalg.cholesky(moments[2])
+            accepted = self._move_independent(w, ll, stored, self.imh_moves, root, moments)
             if moves:
-                accepted += self._move_single(w, ll, stored, self._step_set(cov, "steps"), moves)
+                accepted += self._move_single(w, ll, stored, self._step_set(root, "steps"),
+                                              moves)
             self.last_acceptance = accepted / max(moves + self.imh_moves, 1)
             self.particles, self._ll = w, ll
             return
@@ -307,7 +316,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
             self.last_acceptance = move(w, ll, stored, np.linalg.cholesky(cov), moves) / moves
             self.particles, self._ll = w, ll
             return
-        steps = self._step_set(cov, "steps")
+        steps = self._step_set(np.linalg.cholesky(cov), "steps")
         if stored.single:
             accepted = self._move_single(w, ll, stored, steps, moves)
         else:
@@ -318,12 +327,13 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         self.last_acceptance = accepted / moves
         self.particles, self._ll = w, ll
 
-    def _step_set(self, cov: np.ndarray, name: str) -> np.ndarray:
+    def _step_set(self, root: np.ndarray, name: str) -> np.ndarray:
         """The symmetric set of 2N random-walk steps (single precision, the workspace
         buffer ``name``: 256 kB fresh would be page faults): N draws of N(0, 2.38^2 / k
-        ``cov``), k = len(cov), and their negatives."""
-        n, k = self.n_particles, len(cov)
-        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(k))).astype(np.float32)
+        ``root @ root.T``), k = len(root) (``root``: the covariance's Cholesky factor), and
+        their negatives."""
+        n, k = self.n_particles, len(root)
+        root_t = (root.T * (2.38 / np.sqrt(k))).astype(np.float32)
         steps = workspace32(name, 2 * n, k)
         np.matmul(standard_normal32(self.rng, n * k).reshape(n, k), root_t, out=steps[:n])
         np.negative(steps[:n], out=steps[n:])
@@ -352,7 +362,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         np.log(log_u, out=log_u)
         pos, ll32 = w.astype(np.float32), ll.astype(np.float32)
         unit = steps
-        step = unit * np.float32(self.scale)
+        # (a reused buffer: a fresh 2N x k one is page faults)
+        step = np.multiply(unit, np.float32(self.scale), out=workspace32("scaled_steps",
+                                                                          *unit.shape))
         prop, inner = workspace32("prop", n, d), workspace32("inner", n, d)
         diff, accept = np.empty(n, dtype=np.float32), np.empty(n, dtype=bool)
         # with few stored rankings scoring every proposal is cheaper than picking out those
@@ -405,13 +417,16 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         return accepted
 
     def _move_independent(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
-                          moves: int, cov: np.ndarray, outer: float = 0.0) -> float:
+                          moves: int, root: np.ndarray,
+                          moments: tuple[np.ndarray, np.ndarray, np.ndarray],
+                          outer: float = 0.0) -> float:
         """``moves`` independence Metropolis-Hastings moves of particles ``w`` whose
         log-likelihoods are ``ll`` (both updated in place, single precision; needs
         ``stored.single``): proposals from N(mu, Sigma), the particles' own mean and
-        covariance ``cov`` (Chopin 2002), accepted with probability min(1, pi(y) q(x) /
-        (pi(x) q(y))). The prior is the unit ball times ``(1 - |w|^2) ** outer``. Returns
-        the sum of the moves' acceptance rates.
+        covariance (Chopin 2002; ``moments``: :func:`_moments` of ``w`` in double
+        precision, ``root`` the covariance's Cholesky factor), accepted with probability
+        min(1, pi(y) q(x) / (pi(x) q(y))). The prior is the unit ball times
+        ``(1 - |w|^2) ** outer``. Returns the sum of the moves' acceptance rates.
 
         One set of N standard normal rows z is drawn per phase. At move k particle i is
         proposed mu + L S_k P_k z_(i + k mod N), L the Cholesky root of Sigma, P_k a random
@@ -424,15 +439,15 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         if moves <= 0:  # (imh_moves=0: none of the set-up)
             return 0.0
         n, d = w.shape
-        w64 = np.asarray(w, dtype=float)
-        mu = w64.mean(axis=0)
-        root = np.linalg.cholesky(cov)
+        mu, centred = moments[0], moments[1]
         # log q of the current positions, up to the constant every log q shares (by the
         # inverse root: np.linalg.solve of 1000 right-hand sides costs 20x more here)
-        lq32 = (-0.5 * einsum_norms((w64 - mu) @ np.linalg.inv(root).T)).astype(np.float32)
+        lq = einsum_norms(centred @ np.linalg.inv(root).T)
+        lq *= -0.5
+        lq32 = lq.astype(np.float32)
         pos, ll32, mu32 = w.astype(np.float32), ll.astype(np.float32), mu.astype(np.float32)
-        pool = workspace32("imh_pool", n, d)
-        np.copyto(pool, standard_normal32(self.rng, n * d).reshape(n, d))
+        pool = standard_normal32(self.rng, n * d, out=workspace32("imh_pool", n * d))
+        pool = pool.reshape(n, d)
         norms = squared_norms if d >= 32 else einsum_norms
         pool_lq = norms(pool)
         pool_lq *= np.float32(-0.5)
@@ -499,12 +514,13 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # moves the first m, the rest are drawn afresh
         coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
         a = coords[:, :m]
-        accepted, cov = 0.0, _covariance(a.astype(float))
+        moments = _moments(a.astype(float))
+        accepted, root = 0.0, np.linalg.cholesky(moments[2])
         if independent:
-            accepted = self._move_independent(a, ll, stored, self.imh_moves, cov,
+            accepted = self._move_independent(a, ll, stored, self.imh_moves, root, moments,
                                               outer=(d - m) / 2)
         if moves:
-            steps = self._step_set(cov, "span_steps")
+            steps = self._step_set(root, "span_steps")
             accepted += self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
         # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
         # orthogonal complement's own coordinates

@@ -7,10 +7,12 @@ import numpy as np
 from rankapp.learning.workspace import workspace
 
 
-def standard_normal32(rng: np.random.Generator, size: int) -> np.ndarray:
+def standard_normal32(rng: np.random.Generator, size: int,
+                      out: np.ndarray | None = None) -> np.ndarray:
     """``size`` standard normals (float32) by the Box-Muller transform of uniforms from
     ``rng``: about twice as fast as numpy's ziggurat here. The result is a workspace buffer
-    (see :mod:`rankapp.learning.workspace`): use it before the next call."""
+    (see :mod:`rankapp.learning.workspace`): use it before the next call; or ``out``, a
+    flat float32 array of ``size``, filled and returned (the same values: no copy to make)."""
     half = (size + 1) // 2
     u = rng.random((2, half), dtype=np.float32)
     radius, angle = u[0], u[1]  # in place: no temporaries
@@ -19,9 +21,14 @@ def standard_normal32(rng: np.random.Generator, size: int) -> np.ndarray:
     radius *= -2.0
     np.sqrt(radius, out=radius)
     angle *= np.float32(2.0 * np.pi)
-    z = workspace("normals", 2 * half, dtype=np.float32)
+    z = out if out is not None and size % 2 == 0 else workspace("normals", 2 * half,
+                                                                 dtype=np.float32)
     np.cos(angle, out=z[:half])
     z[:half] *= radius
     np.sin(angle, out=z[half:])
     z[half:] *= radius
-    return z[:size]
+    if out is None:
+        return z[:size]
+    if z is not out:
+        out[:] = z[:size]
+    return out
