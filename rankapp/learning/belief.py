@@ -116,7 +116,7 @@ class _ParticleBelief:
     def sample(self, m: int, rng: np.random.Generator | None = None) -> np.ndarray:
         """``m`` equally weighted draws from the belief (systematic resampling), (m, d)."""
         idx = systematic_resample(self.weights, m, rng or self.rng)
-        return self.particles[idx]
+        return np.take(self.particles, idx, axis=0)  # (np.take: 2-3x the fancy index's speed)
 
     def utility_samples(self, m: int, rng: np.random.Generator | None = None) -> np.ndarray:
         """``m`` draws of beta * w, (m, d): the utility of x under draw j is ``x @ draws[j]``."""
@@ -280,7 +280,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
     def _resample_move(self) -> None:
         n, d = self.n_particles, self.dim
         picked = systematic_resample(self.weights, n, self.rng)
-        w, ll = self.particles[picked], self._ll[picked]
+        w, ll = np.take(self.particles, picked, axis=0), np.take(self._ll, picked)
         self.log_weights = np.zeros(n)
         self.resamples += 1
         if self.n_moves <= 0:
