@@ -130,15 +130,43 @@ class _ParticleBelief:
               else top_choice_log_prob(u, axis=0))
         return ll.sum(axis=0)
 
+    #: derived arrays kept between calls, never pickled nor deep-copied (made again on need)
+    _CACHES: tuple[str, ...] = ("_history_cache", "_stored_cache")
+
+    def __getstate__(self) -> dict[str, object]:
+        return {k: v for k, v in self.__dict__.items() if k not in self._CACHES}
+
     def _stored_rankings(self, history: np.ndarray, t: int) -> _StoredRankings:
         """What the Metropolis moves score proposals with: ``.loglik(w)`` of all ``t`` told
-        queries (``history`` as :meth:`_history`), for any batch of particles in the prior."""
-        return _StoredRankings(history, t, self.beta, self.likelihood)
+        queries (``history`` as :meth:`_history`), for any batch of particles in the prior.
+        Kept for the next call with the same history array and beta (a tempering round's
+        replay and its second move phase read the same)."""
+        kept = self.__dict__.get("_stored_cache")
+        key = (self.beta, self.likelihood, t)
+        if kept is not None and kept[0] is history and kept[1] == key:
+            return kept[2]
+        stored = _StoredRankings(history, t, self.beta, self.likelihood)
+        self._stored_cache = (history, key, stored)
+        return stored
 
     def _history(self) -> np.ndarray:
-        """All told queries, item-major (n * T, d), for :meth:`_loglik`."""
-        stacked = np.stack(self._ordered)  # (T, n, d)
-        return np.ascontiguousarray(stacked.transpose(1, 0, 2)).reshape(-1, self.dim)
+        """All told queries, item-major (n * T, d), for :meth:`_loglik`: read-only, kept
+        until the next ranking, which is appended to it (a copy, not a restack of all)."""
+        ordered = self._ordered
+        t = len(ordered)
+        kept = self.__dict__.get("_history_cache")  # (T, last query, (n * T, d) array)
+        if kept is not None and kept[0] == t and kept[1] is ordered[-1]:
+            return kept[2]
+        if kept is not None and kept[0] == t - 1 and t > 1 and kept[1] is ordered[-2]:
+            n = len(ordered[-1])
+            item_major = np.concatenate([kept[2].reshape(n, t - 1, -1), ordered[-1][:, None]],
+                                        axis=1)
+        else:
+            item_major = np.ascontiguousarray(np.stack(ordered).transpose(1, 0, 2))
+        history = item_major.reshape(-1, self.dim)
+        history.setflags(write=False)
+        self._history_cache = (t, ordered[-1], history)
+        return history
 
     def update(self, features: np.ndarray, ranking: np.ndarray) -> None:
         """Bayes update with one ranking (row indices of ``features``, best first)."""
