@@ -409,19 +409,21 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # only proposals outside the ball can overflow; (1 - |w|^2) is 0 only on the sphere
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             for pick, lu in zip(picks, log_u, strict=True):
-                np.take(step, pick, axis=0, out=prop, mode="clip")
+                # (the arrays' own take: np.take without its Python layer)
+                step.take(pick, axis=0, out=prop, mode="clip")
                 prop += pos
                 sq = norms(prop)
                 if outer or pick_inside:  # scored: the proposals where the prior is > 0
-                    scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
+                    # (a 1-d mask's nonzero(): np.flatnonzero without its Python layers)
+                    scored = (sq < 1.0 if outer else sq <= 1.0).nonzero()[0]
                     ll_prop = stored.loglik_single(
-                        np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                        prop.take(scored, axis=0, mode="clip", out=inner[: len(scored)]))
                     gain = ll_prop - ll32[scored]
                     if outer:  # (on the sphere: -inf, or nan, never accepted)
                         lp_prop = _span_log_prior(sq[scored], c32)
                         gain -= lp32[scored]
                         gain += lp_prop
-                    local = np.flatnonzero(lu[scored] < gain)
+                    local = (lu[scored] < gain).nonzero()[0]
                     ll_take = ll_prop[local]
                     take = scored[local]
                     if outer:
@@ -431,10 +433,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                     np.subtract(ll_prop, ll32, out=diff)
                     np.less(lu, diff, out=accept)
                     accept &= sq <= 1.0  # the prior: the unit ball
-                    take = np.flatnonzero(accept)
+                    take = accept.nonzero()[0]
                     ll_take = ll_prop[take]
                 # (np.take into a buffer: faster than the fancy-index gather)
-                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
+                pos[take] = prop.take(take, axis=0, mode="clip", out=inner[: len(take)])
                 ll32[take] = ll_take
                 rate = len(take) / n
                 accepted += rate
@@ -496,9 +498,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 prop[: n - shift] = images[shift:]
                 prop[n - shift:] = images[:shift]
                 sq = norms(prop)
-                scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
+                scored = (sq < 1.0 if outer else sq <= 1.0).nonzero()[0]
                 ll_prop = stored.loglik_single(
-                    np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                    prop.take(scored, axis=0, mode="clip", out=inner[: len(scored)]))
                 lq_prop = pool_lq[(scored + shift) % n]
                 gain = ll_prop - ll32[scored]
                 gain += lq32[scored]
@@ -509,9 +511,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                     gain += lp_prop
                 log_u = self.rng.random(len(scored), dtype=np.float32)
                 log_u += np.float32(1e-30)
-                local = np.flatnonzero(np.log(log_u, out=log_u) < gain)
+                local = (np.log(log_u, out=log_u) < gain).nonzero()[0]
                 take = scored[local]
-                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
+                pos[take] = prop.take(take, axis=0, mode="clip", out=inner[: len(take)])
                 ll32[take] = ll_prop[local]
                 lq32[take] = lq_prop[local]
                 if outer:

@@ -165,7 +165,7 @@ def select_greedy(pool: np.ndarray, k: int, samples: np.ndarray, beta: float) ->
     free = np.ones(len(pool), dtype=bool)
     while len(chosen) < k:
         free[chosen] = False
-        rest = np.flatnonzero(free)
+        rest = free.nonzero()[0]
         subsets = np.empty((len(rest), len(chosen) + 1), dtype=np.intp)  # (np.tile is slow)
         subsets[:, :-1] = chosen
         subsets[:, -1] = rest

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+_VECDOT = getattr(np, "vecdot", None)
+
 
 def row_dots(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a_i . b_i of each row (numpy's vecdot where it has one: twice einsum's speed)."""
-    vecdot = getattr(np, "vecdot", None)
-    return vecdot(a, b) if vecdot is not None else np.einsum("ij,ij->i", a, b)
+    return _VECDOT(a, b) if _VECDOT is not None else np.einsum("ij,ij->i", a, b)
 
 
 def squared_norms(x: np.ndarray) -> np.ndarray:

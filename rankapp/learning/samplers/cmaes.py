@@ -143,7 +143,7 @@ class CMAState:
         x = self.sample(n, spread, center)
         if box == "resample":
             outside = np.abs(x) > 1.0  # rows with any coordinate outside (a bool product:
-            out = np.flatnonzero(outside @ np.ones(x.shape[1], dtype=bool))  # np.any's 1.4x)
+            out = (outside @ np.ones(x.shape[1], dtype=bool)).nonzero()[0]  # np.any's 1.4x)
             if len(out):
                 per_sample = min(tries, max(1, budget // max(n, 1)))
                 rate = (n - len(out) + 1) / (n + 2)  # inside, estimated from the first draws
