@@ -57,8 +57,15 @@ def systematic_resample(weights: np.ndarray, n: int, rng: np.random.Generator) -
 
 def _covariance(x: np.ndarray) -> np.ndarray:
     """The sample covariance of the rows of ``x`` (N, k), with 1e-9 on the diagonal."""
-    centred = x - x.mean(axis=0)
-    return centred.T @ centred / (len(x) - 1) + 1e-9 * np.eye(x.shape[1])
+    return _moments(x)[2]
+
+
+def _moments(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mean of the rows of ``x`` (N, k) float64, the rows centred on it (the workspace
+    buffer "centred": use it before the next call) and :func:`_covariance`."""
+    mean = x.mean(axis=0)
+    centred = np.subtract(x, mean, out=workspace("centred", *x.shape))
+    return mean, centred, centred.T @ centred / (len(x) - 1) + 1e-9 * np.eye(x.shape[1])
 
 
 def _normalise(log_w: np.ndarray) -> np.ndarray:
@@ -109,7 +116,7 @@ class _ParticleBelief:
     def sample(self, m: int, rng: np.random.Generator | None = None) -> np.ndarray:
         """``m`` equally weighted draws from the belief (systematic resampling), (m, d)."""
         idx = systematic_resample(self.weights, m, rng or self.rng)
-        return self.particles[idx]
+        return np.take(self.particles, idx, axis=0)  # (np.take: 2-3x the fancy index's speed)
 
     def utility_samples(self, m: int, rng: np.random.Generator | None = None) -> np.ndarray:
         """``m`` draws of beta * w, (m, d): the utility of x under draw j is ``x @ draws[j]``."""
@@ -123,15 +130,43 @@ class _ParticleBelief:
               else top_choice_log_prob(u, axis=0))
         return ll.sum(axis=0)
 
+    #: derived arrays kept between calls, never pickled nor deep-copied (made again on need)
+    _CACHES: tuple[str, ...] = ("_history_cache", "_stored_cache")
+
+    def __getstate__(self) -> dict[str, object]:
+        return {k: v for k, v in self.__dict__.items() if k not in self._CACHES}
+
     def _stored_rankings(self, history: np.ndarray, t: int) -> _StoredRankings:
         """What the Metropolis moves score proposals with: ``.loglik(w)`` of all ``t`` told
-        queries (``history`` as :meth:`_history`), for any batch of particles in the prior."""
-        return _StoredRankings(history, t, self.beta, self.likelihood)
+        queries (``history`` as :meth:`_history`), for any batch of particles in the prior.
+        Kept for the next call with the same history array and beta (a tempering round's
+        replay and its second move phase read the same)."""
+        kept = self.__dict__.get("_stored_cache")
+        key = (self.beta, self.likelihood, t)
+        if kept is not None and kept[0] is history and kept[1] == key:
+            return kept[2]
+        stored = _StoredRankings(history, t, self.beta, self.likelihood)
+        self._stored_cache = (history, key, stored)
+        return stored
 
     def _history(self) -> np.ndarray:
-        """All told queries, item-major (n * T, d), for :meth:`_loglik`."""
-        stacked = np.stack(self._ordered)  # (T, n, d)
-        return np.ascontiguousarray(stacked.transpose(1, 0, 2)).reshape(-1, self.dim)
+        """All told queries, item-major (n * T, d), for :meth:`_loglik`: read-only, kept
+        until the next ranking, which is appended to it (a copy, not a restack of all)."""
+        ordered = self._ordered
+        t = len(ordered)
+        kept = self.__dict__.get("_history_cache")  # (T, last query, (n * T, d) array)
+        if kept is not None and kept[0] == t and kept[1] is ordered[-1]:
+            return kept[2]
+        if kept is not None and kept[0] == t - 1 and t > 1 and kept[1] is ordered[-2]:
+            n = len(ordered[-1])
+            item_major = np.concatenate([kept[2].reshape(n, t - 1, -1), ordered[-1][:, None]],
+                                        axis=1)
+        else:
+            item_major = np.ascontiguousarray(np.stack(ordered).transpose(1, 0, 2))
+        history = item_major.reshape(-1, self.dim)
+        history.setflags(write=False)
+        self._history_cache = (t, ordered[-1], history)
+        return history
 
     def update(self, features: np.ndarray, ranking: np.ndarray) -> None:
         """Bayes update with one ranking (row indices of ``features``, best first)."""
@@ -273,7 +308,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
     def _resample_move(self) -> None:
         n, d = self.n_particles, self.dim
         picked = systematic_resample(self.weights, n, self.rng)
-        w, ll = self.particles[picked], self._ll[picked]
+        w, ll = np.take(self.particles, picked, axis=0), np.take(self._ll, picked)
         self.log_weights = np.zeros(n)
         self.resamples += 1
         if self.n_moves <= 0:
@@ -294,10 +329,12 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 self.particles, self._ll = w, ll
                 return
         if independent:  # (the walk's steps from the same covariance: still symmetric)
-            cov = _covariance(w)
-            accepted = self._move_independent(w, ll, stored, self.imh_moves, cov)
+            moments = _moments(w)
+            root = np.linalg.cholesky(moments[2])
+            accepted = self._move_independent(w, ll, stored, self.imh_moves, root, moments)
             if moves:
-                accepted += self._move_single(w, ll, stored, self._step_set(cov, "steps"), moves)
+                accepted += self._move_single(w, ll, stored, self._step_set(root, "steps"),
+                                              moves)
             self.last_acceptance = accepted / max(moves + self.imh_moves, 1)
             self.particles, self._ll = w, ll
             return
@@ -307,7 +344,7 @@ class SMCBelief(GradientMoves, _ParticleBelief):
             self.last_acceptance = move(w, ll, stored, np.linalg.cholesky(cov), moves) / moves
             self.particles, self._ll = w, ll
             return
-        steps = self._step_set(cov, "steps")
+        steps = self._step_set(np.linalg.cholesky(cov), "steps")
         if stored.single:
             accepted = self._move_single(w, ll, stored, steps, moves)
         else:
@@ -318,12 +355,13 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         self.last_acceptance = accepted / moves
         self.particles, self._ll = w, ll
 
-    def _step_set(self, cov: np.ndarray, name: str) -> np.ndarray:
+    def _step_set(self, root: np.ndarray, name: str) -> np.ndarray:
         """The symmetric set of 2N random-walk steps (single precision, the workspace
         buffer ``name``: 256 kB fresh would be page faults): N draws of N(0, 2.38^2 / k
-        ``cov``), k = len(cov), and their negatives."""
-        n, k = self.n_particles, len(cov)
-        root_t = (np.linalg.cholesky(cov).T * (2.38 / np.sqrt(k))).astype(np.float32)
+        ``root @ root.T``), k = len(root) (``root``: the covariance's Cholesky factor), and
+        their negatives."""
+        n, k = self.n_particles, len(root)
+        root_t = (root.T * (2.38 / np.sqrt(k))).astype(np.float32)
         steps = workspace32(name, 2 * n, k)
         np.matmul(standard_normal32(self.rng, n * k).reshape(n, k), root_t, out=steps[:n])
         np.negative(steps[:n], out=steps[n:])
@@ -352,7 +390,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         np.log(log_u, out=log_u)
         pos, ll32 = w.astype(np.float32), ll.astype(np.float32)
         unit = steps
-        step = unit * np.float32(self.scale)
+        # (a reused buffer: a fresh 2N x k one is page faults)
+        step = np.multiply(unit, np.float32(self.scale), out=workspace32("scaled_steps",
+                                                                          *unit.shape))
         prop, inner = workspace32("prop", n, d), workspace32("inner", n, d)
         diff, accept = np.empty(n, dtype=np.float32), np.empty(n, dtype=bool)
         # with few stored rankings scoring every proposal is cheaper than picking out those
@@ -369,19 +409,21 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # only proposals outside the ball can overflow; (1 - |w|^2) is 0 only on the sphere
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             for pick, lu in zip(picks, log_u, strict=True):
-                np.take(step, pick, axis=0, out=prop, mode="clip")
+                # (the arrays' own take: np.take without its Python layer)
+                step.take(pick, axis=0, out=prop, mode="clip")
                 prop += pos
                 sq = norms(prop)
                 if outer or pick_inside:  # scored: the proposals where the prior is > 0
-                    scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
+                    # (a 1-d mask's nonzero(): np.flatnonzero without its Python layers)
+                    scored = (sq < 1.0 if outer else sq <= 1.0).nonzero()[0]
                     ll_prop = stored.loglik_single(
-                        np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                        prop.take(scored, axis=0, mode="clip", out=inner[: len(scored)]))
                     gain = ll_prop - ll32[scored]
                     if outer:  # (on the sphere: -inf, or nan, never accepted)
                         lp_prop = _span_log_prior(sq[scored], c32)
                         gain -= lp32[scored]
                         gain += lp_prop
-                    local = np.flatnonzero(lu[scored] < gain)
+                    local = (lu[scored] < gain).nonzero()[0]
                     ll_take = ll_prop[local]
                     take = scored[local]
                     if outer:
@@ -391,10 +433,10 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                     np.subtract(ll_prop, ll32, out=diff)
                     np.less(lu, diff, out=accept)
                     accept &= sq <= 1.0  # the prior: the unit ball
-                    take = np.flatnonzero(accept)
+                    take = accept.nonzero()[0]
                     ll_take = ll_prop[take]
                 # (np.take into a buffer: faster than the fancy-index gather)
-                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
+                pos[take] = prop.take(take, axis=0, mode="clip", out=inner[: len(take)])
                 ll32[take] = ll_take
                 rate = len(take) / n
                 accepted += rate
@@ -405,13 +447,16 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         return accepted
 
     def _move_independent(self, w: np.ndarray, ll: np.ndarray, stored: _StoredRankings,
-                          moves: int, cov: np.ndarray, outer: float = 0.0) -> float:
+                          moves: int, root: np.ndarray,
+                          moments: tuple[np.ndarray, np.ndarray, np.ndarray],
+                          outer: float = 0.0) -> float:
         """``moves`` independence Metropolis-Hastings moves of particles ``w`` whose
         log-likelihoods are ``ll`` (both updated in place, single precision; needs
         ``stored.single``): proposals from N(mu, Sigma), the particles' own mean and
-        covariance ``cov`` (Chopin 2002), accepted with probability min(1, pi(y) q(x) /
-        (pi(x) q(y))). The prior is the unit ball times ``(1 - |w|^2) ** outer``. Returns
-        the sum of the moves' acceptance rates.
+        covariance (Chopin 2002; ``moments``: :func:`_moments` of ``w`` in double
+        precision, ``root`` the covariance's Cholesky factor), accepted with probability
+        min(1, pi(y) q(x) / (pi(x) q(y))). The prior is the unit ball times
+        ``(1 - |w|^2) ** outer``. Returns the sum of the moves' acceptance rates.
 
         One set of N standard normal rows z is drawn per phase. At move k particle i is
         proposed mu + L S_k P_k z_(i + k mod N), L the Cholesky root of Sigma, P_k a random
@@ -424,15 +469,15 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         if moves <= 0:  # (imh_moves=0: none of the set-up)
             return 0.0
         n, d = w.shape
-        w64 = np.asarray(w, dtype=float)
-        mu = w64.mean(axis=0)
-        root = np.linalg.cholesky(cov)
+        mu, centred = moments[0], moments[1]
         # log q of the current positions, up to the constant every log q shares (by the
         # inverse root: np.linalg.solve of 1000 right-hand sides costs 20x more here)
-        lq32 = (-0.5 * einsum_norms((w64 - mu) @ np.linalg.inv(root).T)).astype(np.float32)
+        lq = einsum_norms(centred @ np.linalg.inv(root).T)
+        lq *= -0.5
+        lq32 = lq.astype(np.float32)
         pos, ll32, mu32 = w.astype(np.float32), ll.astype(np.float32), mu.astype(np.float32)
-        pool = workspace32("imh_pool", n, d)
-        np.copyto(pool, standard_normal32(self.rng, n * d).reshape(n, d))
+        pool = standard_normal32(self.rng, n * d, out=workspace32("imh_pool", n * d))
+        pool = pool.reshape(n, d)
         norms = squared_norms if d >= 32 else einsum_norms
         pool_lq = norms(pool)
         pool_lq *= np.float32(-0.5)
@@ -453,9 +498,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                 prop[: n - shift] = images[shift:]
                 prop[n - shift:] = images[:shift]
                 sq = norms(prop)
-                scored = np.flatnonzero(sq < 1.0 if outer else sq <= 1.0)
+                scored = (sq < 1.0 if outer else sq <= 1.0).nonzero()[0]
                 ll_prop = stored.loglik_single(
-                    np.take(prop, scored, axis=0, mode="clip", out=inner[: len(scored)]))
+                    prop.take(scored, axis=0, mode="clip", out=inner[: len(scored)]))
                 lq_prop = pool_lq[(scored + shift) % n]
                 gain = ll_prop - ll32[scored]
                 gain += lq32[scored]
@@ -466,9 +511,9 @@ class SMCBelief(GradientMoves, _ParticleBelief):
                     gain += lp_prop
                 log_u = self.rng.random(len(scored), dtype=np.float32)
                 log_u += np.float32(1e-30)
-                local = np.flatnonzero(np.log(log_u, out=log_u) < gain)
+                local = (np.log(log_u, out=log_u) < gain).nonzero()[0]
                 take = scored[local]
-                pos[take] = np.take(prop, take, axis=0, mode="clip", out=inner[: len(take)])
+                pos[take] = prop.take(take, axis=0, mode="clip", out=inner[: len(take)])
                 ll32[take] = ll_prop[local]
                 lq32[take] = lq_prop[local]
                 if outer:
@@ -499,12 +544,13 @@ class SMCBelief(GradientMoves, _ParticleBelief):
         # moves the first m, the rest are drawn afresh
         coords = np.matmul(w.astype(np.float32), basis32, out=workspace32("coords", n, d))
         a = coords[:, :m]
-        accepted, cov = 0.0, _covariance(a.astype(float))
+        moments = _moments(a.astype(float))
+        accepted, root = 0.0, np.linalg.cholesky(moments[2])
         if independent:
-            accepted = self._move_independent(a, ll, stored, self.imh_moves, cov,
+            accepted = self._move_independent(a, ll, stored, self.imh_moves, root, moments,
                                               outer=(d - m) / 2)
         if moves:
-            steps = self._step_set(cov, "span_steps")
+            steps = self._step_set(root, "span_steps")
             accepted += self._move_single(a, ll, stored, steps, moves, outer=(d - m) / 2)
         # the rest: uniform in the orthogonal ball of radius sqrt(1 - |a|^2), drawn in the
         # orthogonal complement's own coordinates
