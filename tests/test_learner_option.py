@@ -20,9 +20,12 @@ from rankapp.session.options import SessionOptions, open_session
 
 #: what a new session records of RECORDED_SINCE: the defaults of this release
 RECORDED_NOW = {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
-                "center_pull": None, "ig_pool": 45, "spread_max": 3.0}
-#: numeric options whose range LearnerConfig checks (tested on their own below)
-RANGED = {"center_pull": (0.0, 1.0), "temper_step": (1.5, 10.0)}
+                "center_pull": None, "ig_pool": 45, "spread_max": 3.0,
+                "ig_consistency": 1.0, "spread_power": 1.5}
+#: numeric options whose range LearnerConfig checks (tested on their own below): values it
+#: takes, values it refuses
+RANGED = {"center_pull": ((0.0, 1.0), (-0.5, 1.5)), "temper_step": ((1.5, 10.0), (0.5, -0.5)),
+          "ig_consistency": ((0.0, 3.0), (-0.5, -2.0))}
 NUMERIC = [f for f in fields(LearnerConfig)
            if str(f.type).split(" ")[0] in ("int", "float") and f.name not in RANGED]
 
@@ -38,10 +41,10 @@ def test_a_numeric_option_is_its_fields_type(field, value: int) -> None:
 
 @pytest.mark.parametrize("name", sorted(RANGED))
 def test_a_ranged_option_takes_its_range_and_refuses_what_is_outside(name: str) -> None:
-    low, high = RANGED[name]
-    for value in (low, high):
+    taken, refused = RANGED[name]
+    for value in taken:
         assert parse_options([f"{name}={value}"]) == {name: value}
-    for value in (low - 1.0, -0.5) if name == "temper_step" else (low - 0.5, high + 0.5):
+    for value in refused:
         with pytest.raises(ValueError, match=f"{name} must be"):
             parse_options([f"{name}={value}"])
 
@@ -198,7 +201,8 @@ def test_a_session_written_before_its_tempering_was_recorded_replays_with_the_ol
     tempered its belief at once, on the evidence 0.7, so it is resumed so and replays
     exactly; the current rule (steps of 1.5x, evidence 0.75) asks other queries once it
     tempers."""
-    pool = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}  # (that release's pool)
+    pool = {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0,  # (that release's pool)
+            "ig_consistency": 0.0, "spread_power": 2.0}
     asked, ctl = _written_by_an_older_release(
         tmp_path, {"temper_step": None, "temper_evidence": 0.7, **pool},
         {"move_kernel": "imh"}, rounds=16)
@@ -219,11 +223,31 @@ def test_a_session_written_before_its_pool_centre_was_recorded_replays_with_the_
     and replays exactly; the current pool (centred on the belief's estimate) asks other
     queries."""
     asked, ctl = _written_by_an_older_release(
-        tmp_path, {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0},
+        tmp_path, {"center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0,
+                   "ig_consistency": 0.0, "spread_power": 2.0},
         {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75}, rounds=8)
     try:
         cfg = ctl._learner.config
         assert (cfg.center_pull, cfg.ig_pool, cfg.spread_max) == (0.0, 30, 5.0)
+        assert list(ctl.query.items) == asked[-1]
+    finally:
+        ctl.close()
+    _new_session_asks_otherwise(tmp_path, asked)
+
+
+def test_a_session_written_before_ig_followed_the_user_was_recorded_replays_with_the_old_ig(
+        tmp_path: Path) -> None:
+    """A session of the tenth round records its pool, not how IG reads the user: it scored
+    IG at the belief's own rationality and widened by the power 2, so it is resumed so and
+    replays exactly; the current rule (IG at the user's consistency, power 1.5) asks other
+    queries once the user reads inconsistent."""
+    tenth = {"move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
+             "center_pull": None, "ig_pool": 45, "spread_max": 3.0}
+    asked, ctl = _written_by_an_older_release(
+        tmp_path, {"ig_consistency": 0.0, "spread_power": 2.0}, tenth, rounds=8)
+    try:
+        cfg = ctl._learner.config
+        assert (cfg.ig_consistency, cfg.spread_power) == (0.0, 2.0)
         assert list(ctl.query.items) == asked[-1]
     finally:
         ctl.close()

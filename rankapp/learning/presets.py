@@ -79,6 +79,11 @@ class LearnerConfig:
     spread_first: the noise factor of the first query, before any ranking to judge the
         user by (None: the rule's own, 1 with the pooled c).
     temper_rank: as spread_rank, for the tempering's c (None: the pooled c).
+    ig_consistency: cmaes-ig scores IG with the belief's draws of beta * w times
+        min(1, c) ** ig_consistency, c the user's consistency (the pooled one above): for a
+        user who reads less consistent than the belief's draws a ranking of close items
+        says less, so IG asks for items further apart (0: at the belief's own rationality,
+        as before the eleventh round; needs ``spread_consistency``, the noise estimate).
     spread_tell: what CMA-ES is told of a widened query: "shrunk" (each shown point pulled
         back toward its mean by the noise factor: the point its own distribution would have
         drawn, ranked the same under any linear reward) or "shown" (the points as shown,
@@ -129,12 +134,13 @@ class LearnerConfig:
     pool_spread: float = 1.0
     center_pull: float | None = None
     spread_consistency: float | None = 1.0
-    spread_power: float = 2.0
+    spread_power: float = 1.5
     spread_max: float = 3.0
     spread_rank: int | None = None
     spread_first: float | None = None
     temper_rank: int | None = None
     spread_tell: str = "shrunk"
+    ig_consistency: float = 1.0
     noise_window: int = 10
     noise_scales: int = 11
     noise_samples: int = 256
@@ -158,6 +164,9 @@ class LearnerConfig:
         if self.center_pull is not None and not 0.0 <= self.center_pull <= 1.0:
             raise ValueError(f"learner option center_pull must be within [0, 1] (or none), "
                              f"not {self.center_pull!r}")
+        if not self.ig_consistency >= 0.0:
+            raise ValueError(f"learner option ig_consistency must be 0 or more, not "
+                             f"{self.ig_consistency!r}")
         if self.temper_step is not None and not self.temper_step > 1.0:
             raise ValueError(f"learner option temper_step must be above 1 (or none), not "
                              f"{self.temper_step!r}")

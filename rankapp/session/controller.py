@@ -65,10 +65,12 @@ DEFAULT_LEARNER_OPTIONS: dict[str, float] = {"beta": 10.0, "sigma0": 0.5}
 #: replays with these (the random-walk moves of rankapp 0.3.0 before the independence moves;
 #: the tempering at once, on the evidence 0.7, before the tempering by steps; the pool drawn
 #: at CMA-ES's mean, 30 candidates for IG and a widening up to 5x, before the pool's centre
-#: followed the belief)
+#: followed the belief; IG at the belief's own rationality and the widening's power 2,
+#: before IG followed the user's consistency)
 RECORDED_SINCE: dict[str, str | float | None] = {
     "move_kernel": "rwm", "temper_step": None, "temper_evidence": 0.7,
-    "center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0}
+    "center_pull": 0.0, "ig_pool": 30, "spread_max": 5.0,
+    "ig_consistency": 0.0, "spread_power": 2.0}
 DEFAULT_RENDER_ROOT = Path("renders")
 #: events after which session.json records how far the log goes (see store.read_session)
 STATE_EVENTS = frozenset({"start", "resume", "ranking", "undo", "skip", "favorite", "end"})

@@ -93,19 +93,26 @@ def test_the_floor_rule_widens_nothing_before_the_first_ranking() -> None:
     assert learner.sampler.spread == 1.0
 
 
-def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper() -> None:
-    """d = 16, six consistent users: the pooled c widens their pools in about a fifth of
-    their rounds (a noisy ratio; 8-52 % by user), c against the third-lowest reference
-    user's scale in half as many or fewer; a coin flipper is widened either way."""
-    def widened(seed: int, options: dict[str, float | None] | None) -> float:
-        spreads, _ = _session("consistent", dim=16, options=options, seed=seed)
-        return float(np.mean(np.array(spreads[5:]) > 1.0))
+def _widened(seed: int, options: dict[str, float | None] | None) -> float:
+    """The share of a consistent user's rounds 6-30 at d = 16 whose pool was widened."""
+    spreads, _ = _session("consistent", dim=16, options=options, seed=seed)
+    return float(np.mean(np.array(spreads[5:]) > 1.0))
 
-    pooled = np.mean([widened(seed, None) for seed in range(6)])
-    floor = np.mean([widened(seed, {"spread_rank": 3}) for seed in range(6)])
+
+#: the tenth round's IG and widening law, under which the floor rule was measured
+_TENTH = {"ig_consistency": 0.0, "spread_power": 2.0}
+
+
+def test_the_floor_rule_keeps_a_consistent_user_narrow_and_widens_a_coin_flipper() -> None:
+    """d = 16, six consistent users, IG at the belief's rationality: the pooled c widens
+    their pools in about a third of their rounds (a noisy ratio; 20-56 % by user), c
+    against the third-lowest reference user's scale in half as many or fewer; a coin
+    flipper is widened either way."""
+    pooled = np.mean([_widened(seed, _TENTH) for seed in range(6)])
+    floor = np.mean([_widened(seed, {"spread_rank": 3, **_TENTH}) for seed in range(6)])
     assert pooled > 0.15
     assert floor < 0.6 * pooled
-    flipper, _ = _session("random", dim=16, options={"spread_rank": 3})
+    flipper, _ = _session("random", dim=16, options={"spread_rank": 3, **_TENTH})
     assert np.mean(flipper[-10:]) > 2.0  # (at most spread_max, 3)
 
 
@@ -127,3 +134,13 @@ def test_the_belief_is_tempered_by_steps_of_at_most_temper_step() -> None:
 def test_a_temper_step_of_at_most_1_is_refused(step: float) -> None:
     with pytest.raises(ValueError, match="temper_step must be above 1"):
         PreferenceLearner(dim=4, options={"temper_step": step})
+
+
+def test_ig_at_the_users_consistency_widens_a_consistent_user_less() -> None:
+    """The widening feeds on itself for a consistent user (docs/learning.md, "The widening
+    feeds on itself"); with IG scored at the user's consistency and the gentler law (the
+    defaults) the same six consistent users at d = 16 are widened in 13 % of their rounds
+    6-30, against 35 % with the tenth round's IG and law."""
+    now = np.mean([_widened(seed, None) for seed in range(6)])
+    before = np.mean([_widened(seed, _TENTH) for seed in range(6)])
+    assert now < 0.6 * before

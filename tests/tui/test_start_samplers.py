@@ -42,5 +42,6 @@ async def test_learner_options_given_on_the_command_line_reach_the_session(sessi
         await pilot.pause()  # let the ranking screen finish mounting before it is quit
         assert app.controller.config["learner"]["options"] == {
             "move_kernel": "imh", "temper_step": 1.5, "temper_evidence": 0.75,
-            "center_pull": None, "ig_pool": 45, "spread_max": 3.0, "reveal_form": "log"}
+            "center_pull": None, "ig_pool": 45, "spread_max": 3.0, "ig_consistency": 1.0,
+            "spread_power": 1.5, "reveal_form": "log"}
         await pilot.press("q")

@@ -18,9 +18,10 @@ d = 32; the pull brings the shown items' quality up with the belief (docs/learni
 
 A user who ranks less consistently than the belief assumes (``rankapp.learning.noise``)
 gets a pool drawn wider, so the shown items stay far enough apart to be told apart (CMA-ES
-is told those items pulled back to its own scale, so its step size is not inflated), and,
-once clearly inconsistent, a belief that reads their rankings at their estimated
-rationality instead of the assumed one.
+is told those items pulled back to its own scale, so its step size is not inflated), IG
+that scores the queries at the rationality they show (``LearnerConfig.ig_consistency``),
+so it picks items further apart within the pool, and, once clearly inconsistent, a belief
+that reads their rankings at their estimated rationality instead of the assumed one.
 """
 
 from __future__ import annotations
@@ -162,5 +163,9 @@ class CMAESIGSampler(CMASampler):
             feats = feats[keep]
             items = None if items is None else items[keep]
         samples = self.utility_samples()
+        if self.adaptive and cfg.ig_consistency:  # a less consistent user: IG at their rate
+            c = self.noise.consistency()
+            if c < 1.0:
+                samples = samples * c ** cfg.ig_consistency
         chosen = select(cfg.ig_search, feats, ctx.query_size, samples, 1.0, ctx.rng)
         return feats[chosen], None if items is None else items[chosen]
