@@ -73,7 +73,7 @@ class Tree:
         self.proc = subprocess.Popen([sys.executable, __file__, "--worker"], env=env,
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
 
-    def ask(self, line: str) -> str:
+    def request(self, line: str) -> str:
         assert self.proc.stdin is not None and self.proc.stdout is not None
         self.proc.stdin.write(line + "\n")
         self.proc.stdin.flush()
@@ -97,12 +97,12 @@ def compare(trees: list[Tree], sampler: str, dim: int, users: int, rounds: int,
     for rep in range(repeat):
         for user in range(users):
             for tree in trees:
-                tree.ask(f"learner {sampler} {dim} {user} {n_cand} {' '.join(options)}")
+                tree.request(f"learner {sampler} {dim} {user} {n_cand} {' '.join(options)}")
             for r in range(rounds):
                 order = (0, 1) if (r + rep + user) % 2 == 0 else (1, 0)
                 answers = {}
                 for j in order:
-                    ms, digest = trees[j].ask("round").split()
+                    ms, digest = trees[j].request("round").split()
                     i = user * rounds + r
                     best[j, i] = min(best[j, i], float(ms))
                     answers[j] = digest
