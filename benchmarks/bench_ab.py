@@ -111,6 +111,8 @@ def compare(trees: list[Tree], sampler: str, dim: int, users: int, rounds: int,
 
 
 def main() -> None:
+    from rankapp.simulation.metrics import mean_se  # (here: a worker imports its own tree's)
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("old", type=Path)
     ap.add_argument("new", type=Path)
@@ -137,7 +139,7 @@ def main() -> None:
             best, same = compare(trees, sampler, args.dim, args.users, args.rounds,
                                  args.candidates, args.repeat, args.option)
             diff = best[1] - best[0]
-            se = diff.std(ddof=1) / np.sqrt(len(diff))
+            se = float(mean_se(diff)[1])
             cells = [f"{np.median(b):.2f} / {np.percentile(b, 95):.2f}" for b in best]
             print(f"| `{sampler}` | {cells[0]} | {cells[1]} | {diff.mean():+.3f} ± {se:.3f}, "
                   f"{np.median(diff):+.3f} | {'yes' if same else 'no'} |", flush=True)

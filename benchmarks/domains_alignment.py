@@ -27,7 +27,7 @@ import numpy as np
 from rankapp.domains import get_domain, load_dataset
 from rankapp.learning import SAMPLERS, PreferenceLearner
 from rankapp.learning.presets import parse_options
-from rankapp.simulation.metrics import alignment, curve_auc
+from rankapp.simulation.metrics import alignment, curve_auc, mean_se
 from rankapp.simulation.users import PlackettLuceUser, sample_w_star
 
 
@@ -101,7 +101,7 @@ def main() -> None:
 
 def _se(x: np.ndarray) -> float:
     """Standard error of the mean of ``x`` (0 for a single value)."""
-    return float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
+    return float(mean_se(x)[1])
 
 
 def ordering(aucs: dict[str, np.ndarray]) -> str:
