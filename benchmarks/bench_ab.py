@@ -38,18 +38,17 @@ import numpy as np  # noqa: E402
 def worker() -> None:
     """Serve one tree: ``learner SAMPLER DIM USER CANDIDATES OPTIONS...`` makes a learner,
     ``round`` runs one ask() + tell() and answers its CPU ms and the query's hash."""
+    from bench_learning import bench_user  # (this folder: the script's own)
+
     from rankapp.learning import PreferenceLearner
     from rankapp.learning.presets import parse_options
-    from rankapp.simulation.users import sample_w_star
 
     learner = w = None
     for line in sys.stdin:
         cmd = line.split()
         if cmd[0] == "learner":
             sampler, dim, user, n_cand = cmd[1], int(cmd[2]), int(cmd[3]), int(cmd[4])
-            rng = np.random.default_rng(1000 + user)
-            w = sample_w_star(dim, rng)
-            cands = rng.uniform(-1, 1, (n_cand, dim)) if n_cand else None
+            w, cands = bench_user(dim, user, n_cand or None)
             learner = PreferenceLearner(dim=dim, sampler=sampler, query_size=4, seed=user,
                                         candidates=cands,
                                         options=parse_options(cmd[5:]) or None)

@@ -30,6 +30,15 @@ from rankapp.learning.presets import parse_options  # noqa: E402
 from rankapp.simulation.users import sample_w_star  # noqa: E402
 
 
+def bench_user(dim: int, user: int, n_candidates: int | None
+               ) -> tuple[np.ndarray, np.ndarray | None]:
+    """The benchmark's user ``user``: w* uniform in the unit ball and, for discrete mode,
+    ``n_candidates`` random rows of the box (None: continuous)."""
+    rng = np.random.default_rng(1000 + user)
+    w = sample_w_star(dim, rng)
+    return w, None if n_candidates is None else rng.uniform(-1, 1, (n_candidates, dim))
+
+
 def latencies(sampler: str, dim: int, users: int, rounds: int, preset: str | None,
               n_candidates: int | None, repeat: int = 1,
               options: dict[str, object] | None = None) -> dict[str, np.ndarray]:
@@ -48,9 +57,7 @@ def _latencies_once(sampler: str, dim: int, users: int, rounds: int, preset: str
                     options: dict[str, object] | None = None) -> dict[str, np.ndarray]:
     times: dict[str, list[float]] = {"wall": [], "cpu": [], "ask": [], "tell": []}
     for user in range(users):
-        rng = np.random.default_rng(1000 + user)
-        w = sample_w_star(dim, rng)
-        cands = None if n_candidates is None else rng.uniform(-1, 1, (n_candidates, dim))
+        w, cands = bench_user(dim, user, n_candidates)
         learner = PreferenceLearner(dim=dim, sampler=sampler, query_size=4, seed=user,
                                     preset=preset, candidates=cands, options=options)
         for _ in range(rounds):
